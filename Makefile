@@ -1,0 +1,31 @@
+# The two set-up commands of the README. Each installs what is missing (Debian packages),
+# configures and builds only when needed, then does its job.
+PRESET ?= release
+BUILD := build/$(PRESET)
+JOBS ?= 2
+
+.PHONY: deps build demo test bench format clean
+
+deps:
+	@bash scripts/install-deps.sh
+
+$(BUILD)/build.ninja: CMakeLists.txt CMakePresets.json | deps
+	cmake --preset $(PRESET)
+
+build: deps $(BUILD)/build.ninja
+	cmake --build $(BUILD) -j $(JOBS)
+
+demo: build
+	bash scripts/demo.sh $(BUILD)/bin/umbra
+
+test: build
+	ctest --test-dir $(BUILD) -j $(JOBS) --output-on-failure --timeout 900
+
+bench: build
+	$(BUILD)/bin/umbra_bench --benchmark_min_time=0.2
+
+format:
+	clang-format -i $$(git ls-files '*.h' '*.cc')
+
+clean:
+	rm -rf build

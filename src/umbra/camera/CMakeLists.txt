@@ -1,0 +1,1 @@
+# camera module: filled in by the camera work

@@ -1,0 +1,28 @@
+#include "umbra/testing/shared_data.h"
+
+#include <cstdlib>
+
+namespace umbra::testing {
+
+std::filesystem::path SharedDir() {
+  if (const char* env = std::getenv("UMBRA_SHARED_DIR")) return env;
+  return std::filesystem::path(UMBRA_DEFAULT_SHARED_DIR);
+}
+
+std::filesystem::path SharedData(const std::string& relative) {
+  return SharedDir() / "data" / relative;
+}
+
+std::filesystem::path SourceDir() {
+  if (const char* env = std::getenv("UMBRA_SOURCE_DIR")) return env;
+  return std::filesystem::path(UMBRA_DEFAULT_SOURCE_DIR);
+}
+
+std::filesystem::path ScratchDir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() / ("umbra_test_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace umbra::testing

@@ -1,0 +1,1 @@
+umbra_add_module(util SOURCES error.cc progress.cc DEPS)
