@@ -1,0 +1,69 @@
+// Retargeting: fits umbra's body to a BVH recording. First the subject's inner lengths, once,
+// from the recording's bone lengths; then every frame's pose in a chosen parameter set, by
+// least squares on corresponding joint positions (Ceres, limits as bounds, warm start from the
+// previous frame).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "umbra/io/bvh.h"
+#include "umbra/io/joint_track.h"
+#include "umbra/io/motion_file.h"
+
+namespace umbra::io {
+
+struct RetargetOptions {
+  const body::ParameterSet* set = &body::ParameterSet::Tracking();
+  // Output frame rate; 0 keeps the file's own.
+  double fps = 25.0;
+  // Millimetres per file unit; 0 fits it so the subject has the mean male's overall size (BVH
+  // files carry no unit: the CMU conversions differ by a factor of 4.6).
+  double unit_mm = 0.0;
+  // Frames [start, start + count) of the resampled motion; count < 0 means all.
+  int start = 0;
+  int count = -1;
+  int max_iterations = 100;
+  // Weight of the pull towards the previous frame's pose, in mm per radian (or per unit of q):
+  // it keeps parameters the joint positions cannot observe (e.g. upper-arm torsion with a
+  // straight elbow) from drifting, and costs ~1 mm for a 0.1 rad change.
+  double temporal_prior_mm_per_rad = 10.0;
+  // Called after each frame with (done, total).
+  std::function<void(int, int)> progress;
+};
+
+// One pair of corresponding points: an umbra joint point and the BVH joint at the same place.
+struct JointCorrespondence {
+  int umbra_point;  // index into PoseState::JointPoints()
+  int bvh_joint;    // index into BvhMotion::joints
+  double weight;
+};
+
+struct RetargetResult {
+  Motion motion;
+  double unit_mm = 0;
+  std::vector<JointCorrespondence> correspondences;
+  std::vector<double> mean_residual_mm;  // per frame, over the corresponding joints
+  std::vector<double> max_residual_mm;   // per frame
+  JointTrack targets;                    // the BVH joints, in umbra's world frame and mm
+  double MeanResidual() const;
+};
+
+// Finds umbra's joints in a BVH skeleton by name (the CMU MotionBuilder, ASF and DAZ-style
+// conventions). Throws InputError naming `source` when fewer than the legs, arms and head
+// can be matched.
+std::vector<JointCorrespondence> MatchJoints(const BvhMotion& bvh, const std::string& source);
+
+// BVH world (y up, subject facing +z) to umbra world (x forward, y left, z up).
+Eigen::Matrix3d BvhToUmbraWorld();
+
+RetargetResult Retarget(const BvhMotion& bvh, const std::string& source,
+                        const RetargetOptions& options = {});
+
+// umbra's skeleton as BVH: one joint per body part (part frames as joint frames, ZYX channels,
+// which is Eq. 3.36's order), end sites at the toe and finger tips and the line of sight, y up,
+// millimetres. Read back, it reproduces PoseState's joint positions.
+BvhMotion MotionToBvh(const Motion& motion);
+
+}  // namespace umbra::io
