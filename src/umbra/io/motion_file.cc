@@ -3,6 +3,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "umbra/body/kinematics.h"
 #include "umbra/math/rotation.h"
 #include "umbra/util/error.h"
 
@@ -46,6 +47,22 @@ Eigen::VectorXd PoseFromFileUnits(const body::ParameterSet& set, const Eigen::Ve
   for (int i = 0; i < set.size(); ++i)
     if (IsAngle(set.parameter(i))) v[i] = math::DegToRad(values[i]);
   return v;
+}
+
+JointTrack ComputeJointTrack(const Motion& motion) {
+  const body::BodyModel model(motion.shape);
+  body::PoseState state(model);
+  JointTrack track;
+  track.names = UmbraJointNames();
+  for (int f = 0; f < motion.num_frames(); ++f) {
+    state.Update(motion.set->ToAngles(motion.poses[f]));
+    const auto points = state.JointPoints();
+    Eigen::Matrix3Xd m(3, points.size());
+    for (size_t i = 0; i < points.size(); ++i) m.col(i) = points[i];
+    const int frame = motion.first_frame + f;
+    track.AddFrame(frame, frame / motion.fps, m);
+  }
+  return track;
 }
 
 void WriteMotion(const std::filesystem::path& path, const Motion& motion) {

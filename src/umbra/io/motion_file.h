@@ -10,6 +10,7 @@
 
 #include "umbra/body/body_model.h"
 #include "umbra/body/pose.h"
+#include "umbra/io/joint_track.h"
 
 namespace umbra::io {
 
@@ -28,6 +29,9 @@ struct Motion {
 // a frame with the wrong length, non-positive fps, a shape of the wrong size).
 Motion ReadMotion(const std::filesystem::path& path);
 void WriteMotion(const std::filesystem::path& path, const Motion& motion);
+
+// The 37 joint points of every frame (forward kinematics on the motion's own shape).
+JointTrack ComputeJointTrack(const Motion& motion);
 
 // Converts between file units (mm, deg, q) and internal units (mm, rad, q) for one set.
 Eigen::VectorXd PoseToFileUnits(const body::ParameterSet& set, const Eigen::VectorXd& pose);

@@ -1,0 +1,28 @@
+// Shared pieces of the umbra command-line program: every subcommand registers itself on the
+// CLI11 app and returns a function that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace umbra::cli {
+
+// Options every subcommand understands.
+struct GlobalOptions {
+  bool quiet = false;
+  bool json = false;
+};
+
+using Runner = std::function<int()>;
+
+// Each returns the subcommand's runner; `global` outlives the run.
+Runner AddModelCommands(CLI::App& app, GlobalOptions& global);
+Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global);
+Runner AddExportCommands(CLI::App& app, GlobalOptions& global);
+
+// Prints a JSON document on stdout (one line per document, for scripts).
+void PrintJson(const nlohmann::json& j);
+
+}  // namespace umbra::cli

@@ -1,0 +1,100 @@
+// umbra model info | learn-shape
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "cli.h"
+#include "umbra/body/body_model.h"
+#include "umbra/body/kinematics.h"
+#include "umbra/body/pose.h"
+#include "umbra/body/shape_space.h"
+#include "umbra/util/error.h"
+
+namespace umbra::cli {
+namespace {
+
+// "table" (Table 3.3 lengths, template surface), "male" / "female" (the ANSUR II means).
+body::Shape ShapeByName(const std::string& name) {
+  if (name == "table") return body::Shape::MeanMale();
+  if (name == "male" || name == "female") return body::ShapeSpace::Builtin(name).MeanShape();
+  throw InputError("--shape", "", "unknown shape '" + name + "'; expected table, male or female");
+}
+
+}  // namespace
+
+Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
+  CLI::App* model = app.add_subcommand("model", "Inspect the human model and its shape spaces");
+  model->require_subcommand(1);
+
+  struct InfoArgs {
+    std::string shape = "table";
+  };
+  auto info_args = std::make_shared<InfoArgs>();
+  CLI::App* info = model->add_subcommand(
+      "info", "Print the model: parts, parameter sets, stature, surface size");
+  info->add_option("--shape", info_args->shape,
+                   "table (thesis Table 3.3), male or female (ANSUR II means)")
+      ->capture_default_str();
+  info->add_flag("--json", global.json, "Print a JSON document");
+
+  struct LearnArgs {
+    std::string ansur;
+    std::string out = "data/shape";
+  };
+  auto learn_args = std::make_shared<LearnArgs>();
+  CLI::App* learn = model->add_subcommand(
+      "learn-shape", "Learn the PCA shape spaces (Eq. 3.17-3.21) from ANSUR II and write them");
+  learn
+      ->add_option("--ansur", learn_args->ansur,
+                   "Folder with ansur2_male.csv and ansur2_female.csv")
+      ->required();
+  learn->add_option("--out", learn_args->out, "Output folder")->capture_default_str();
+
+  return [=, &global]() -> int {
+    if (info->parsed()) {
+      const body::BodyModel m(ShapeByName(info_args->shape));
+      const double stature = body::NullPoseStature(m);
+      const auto& layout = *m.surface().layout;
+      nlohmann::json j;
+      j["parts"] = body::kNumParts;
+      j["joint_points"] = body::kNumJointPoints;
+      j["shape"] = info_args->shape;
+      j["parameter_sets"] = nlohmann::json::object();
+      for (auto name : body::ParameterSet::Names())
+        j["parameter_sets"][std::string(name)] = body::ParameterSet::Get(name).size();
+      j["stature_mm"] = stature;
+      j["vertices"] = layout.num_vertices();
+      j["triangles"] = layout.num_triangles();
+      j["slices"] = layout.num_slices();
+      j["inner_lengths"] = body::kNumLengths;
+      if (global.json) {
+        PrintJson(j);
+        return 0;
+      }
+      std::cout << "umbra human model (RAMSIS-style, thesis chapter 3), shape '" << info_args->shape
+                << "'\n"
+                << "  body parts      " << body::kNumParts << " (+" << body::kNumEndPoints
+                << " end points)\n"
+                << "  parameter sets  raw " << body::ParameterSet::Raw().size() << ", full "
+                << body::ParameterSet::Full().size() << ", tracking "
+                << body::ParameterSet::Tracking().size() << ", upright "
+                << body::ParameterSet::Upright().size() << "\n"
+                << "  stature         " << static_cast<int>(stature + 0.5) << " mm (null pose)\n"
+                << "  surface         " << layout.num_slices() << " slices, "
+                << layout.num_vertices() << " vertices, " << layout.num_triangles()
+                << " triangles\n";
+      return 0;
+    }
+    if (learn->parsed()) {
+      body::RegenerateShapeSpaces(learn_args->ansur, learn_args->out);
+      if (!global.quiet)
+        std::cout << "wrote " << learn_args->out << "/ansur2_male.json and ansur2_female.json\n";
+      return 0;
+    }
+    return -1;
+  };
+}
+
+void PrintJson(const nlohmann::json& j) { std::cout << j.dump() << std::endl; }
+
+}  // namespace umbra::cli

@@ -1,0 +1,47 @@
+// umbra: markerless human motion capture from calibrated cameras. This file only wires the
+// subcommands; the work happens in the library.
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+#include "cli.h"
+#include "umbra/util/error.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "umbra - markerless human motion capture and activity interpretation from calibrated "
+      "video cameras.\nRun 'umbra <command> --help' for a command's options."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "umbra 0.1.0");
+  umbra::cli::GlobalOptions global;
+
+  umbra::cli::Runner model = umbra::cli::AddModelCommands(app, global);
+  umbra::cli::Runner import_bvh = umbra::cli::AddImportBvhCommand(app, global);
+  umbra::cli::Runner exporters = umbra::cli::AddExportCommands(app, global);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  spdlog::set_level(global.quiet ? spdlog::level::warn : spdlog::level::info);
+  spdlog::set_pattern("%^%l%$: %v");
+  try {
+    for (auto* runner : {&model, &import_bvh, &exporters}) {
+      if (*runner) {
+        const int rc = (*runner)();
+        if (rc >= 0) return rc;
+      }
+    }
+    std::fprintf(stderr, "umbra: no command ran\n");
+    return 2;
+  } catch (const umbra::InputError& e) {
+    std::fprintf(stderr, "umbra: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "umbra: unexpected error: %s\n", e.what());
+    return 3;
+  }
+}
