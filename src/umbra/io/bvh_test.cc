@@ -243,22 +243,11 @@ TEST(BvhFk, Reproduces16_01WorldPositions) {
   ::testing::Test::RecordProperty("max_worldpos_deviation", std::to_string(worst));
 }
 
-TEST(BvhRead, LongClipParsesQuickly) {
+TEST(BvhRead, LongClipParses) {
+  // Its parse time is measured by bench/bench_io.cc (BM_ReadLongBvh), not here.
   const auto path = Clip("14_07.bvh");
   UMBRA_REQUIRE_FILE(path);
-  double best_ms = 1e9;
-  for (int i = 0; i < 3; ++i) {  // best of three: the machine is shared
-    const auto t0 = std::chrono::steady_clock::now();
-    const BvhMotion m = ReadBvh(path);
-    const auto t1 = std::chrono::steady_clock::now();
-    ASSERT_EQ(m.FrameCount(), 2219);
-    best_ms = std::min(best_ms, std::chrono::duration<double, std::milli>(t1 - t0).count());
-  }
-  std::cout << "14_07.bvh (2219 frames) parsed in " << best_ms << " ms\n";
-  ::testing::Test::RecordProperty("parse_ms_14_07", std::to_string(best_ms));
-#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__)
-  EXPECT_LT(best_ms, 100.0);
-#endif
+  EXPECT_EQ(ReadBvh(path).FrameCount(), 2219);
 }
 
 // A small skeleton: root with 6 channels, a chain with an end site and a second end site.

@@ -1,0 +1,116 @@
+#include "umbra/image/foreground_index.h"
+
+#include <string>
+
+#include "umbra/util/error.h"
+
+namespace umbra::image {
+namespace {
+
+constexpr int kMaxWidth = 65535;  // row prefix counts are uint16_t
+
+// Calls set(x, c) with the prefix counts c = set pixels in [0, x) of `runs`, x = 0..width;
+// returns the row's count.
+template <typename Set>
+int PrefixRow(std::span<const Span> runs, int width, Set set) {
+  int c = 0, x = 0;
+  set(0, 0);
+  for (const Span& r : runs) {
+    for (; x < r.x0; ++x) set(x + 1, c);
+    for (; x < r.x1; ++x) set(x + 1, ++c);
+  }
+  for (; x < width; ++x) set(x + 1, c);
+  return c;
+}
+
+void CheckWidth(const Mask& foreground) {
+  if (foreground.width() > kMaxWidth) {
+    throw InputError("mask", "",
+                     "width " + std::to_string(foreground.width()) + " exceeds " +
+                         std::to_string(kMaxWidth));
+  }
+}
+
+void CheckSpans(const RowSpans& p, const ForegroundIndex& f) {
+  UMBRA_CHECK(p.normalized(), "CountShape needs normalized spans (RowSpans::Normalize)");
+  if (p.width() != f.width() || p.height() != f.height()) {
+    throw InputError("spans", "",
+                     "sizes " + std::to_string(p.width()) + "x" + std::to_string(p.height()) +
+                         " and " + std::to_string(f.width()) + "x" + std::to_string(f.height()) +
+                         " differ");
+  }
+}
+
+}  // namespace
+
+void ForegroundIndex::Build(const Mask& foreground) {
+  CheckWidth(foreground);
+  width_ = foreground.width();
+  height_ = foreground.height();
+  stride_ = static_cast<size_t>(width_) + 1;
+  has_blocked_ = false;
+  f_.resize(stride_ * static_cast<size_t>(height_));
+  u_.clear();
+  count_ = 0;
+  for (int y = 0; y < height_; ++y) {
+    uint16_t* row = f_.data() + y * stride_;
+    count_ += PrefixRow(foreground.Row(y), width_,
+                        [row](int x, int c) { row[x] = static_cast<uint16_t>(c); });
+  }
+  count_unblocked_ = count_;
+}
+
+void ForegroundIndex::Build(const Mask& foreground, const Mask& blocked) {
+  CheckSameSize(foreground, blocked);
+  Build(foreground);
+  has_blocked_ = true;
+  const Mask f_not_b = Diff(foreground, blocked);
+  const Mask not_b = Not(blocked);
+  u_.resize(stride_ * static_cast<size_t>(height_));
+  count_unblocked_ = 0;
+  for (int y = 0; y < height_; ++y) {
+    Prefix2* row = u_.data() + y * stride_;
+    count_unblocked_ += PrefixRow(f_not_b.Row(y), width_, [row](int x, int c) {
+      row[x].f_not_b = static_cast<uint16_t>(c);
+    });
+    PrefixRow(not_b.Row(y), width_,
+              [row](int x, int c) { row[x].not_b = static_cast<uint16_t>(c); });
+  }
+}
+
+ShapeCounts CountShape(const RowSpans& p, const ForegroundIndex& f) {
+  CheckSpans(p, f);
+  ShapeCounts c;
+  c.f = f.count_;
+  const Span* spans = p.spans_.data();
+  const int32_t* start = p.row_start_.data();
+  for (int y = p.ymin_; y <= p.ymax_; ++y) {
+    const uint16_t* row = f.f_.data() + y * f.stride_;
+    for (int32_t i = start[y]; i < start[y + 1]; ++i) {
+      const Span s = spans[i];
+      c.p += s.x1 - s.x0;
+      c.pf += row[s.x1] - row[s.x0];
+    }
+  }
+  return c;
+}
+
+ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f) {
+  if (!f.has_blocked_) return CountShape(p, f);
+  CheckSpans(p, f);
+  ShapeCounts c;
+  c.f = f.count_unblocked_;
+  const Span* spans = p.spans_.data();
+  const int32_t* start = p.row_start_.data();
+  for (int y = p.ymin_; y <= p.ymax_; ++y) {
+    const ForegroundIndex::Prefix2* row = f.u_.data() + y * f.stride_;
+    for (int32_t i = start[y]; i < start[y + 1]; ++i) {
+      const Span s = spans[i];
+      c.p += row[s.x1].not_b - row[s.x0].not_b;
+      c.pf += row[s.x1].f_not_b - row[s.x0].f_not_b;
+    }
+  }
+  return c;
+}
+
+}  // namespace umbra::image

@@ -1,0 +1,72 @@
+#include "umbra/image/row_spans.h"
+
+#include <algorithm>
+#include <string>
+
+namespace umbra::image {
+
+void RowSpans::Reset(int width, int height) {
+  if (width < 0 || height < 0) {
+    throw InputError("spans", "",
+                     "size " + std::to_string(width) + "x" + std::to_string(height) +
+                         " is negative");
+  }
+  width_ = width;
+  height_ = height;
+  row_start_.assign(static_cast<size_t>(height) + 1, 0);
+  cursor_.assign(static_cast<size_t>(height), 0);
+  Clear();
+}
+
+void RowSpans::Normalize() {
+  if (normalized_) return;
+  // Counting sort of the raw spans by row into spans_.
+  int32_t* start = row_start_.data();
+  std::fill(start + ymin_, start + ymax_ + 2, 0);
+  for (const Entry& e : raw_) ++start[e.y + 1];
+  for (int y = ymin_; y <= ymax_; ++y) start[y + 1] += start[y];
+  std::copy(start + ymin_, start + ymax_ + 1, cursor_.data() + ymin_);
+  spans_.resize(raw_.size());
+  for (const Entry& e : raw_) spans_[cursor_[e.y]++] = e.span;
+
+  // Per row: insertion sort by x0, then merge in place, compacting towards the front.
+  Span* s = spans_.data();
+  int32_t write = 0;
+  int32_t begin = start[ymin_];
+  for (int y = ymin_; y <= ymax_; ++y) {
+    const int32_t end = start[y + 1];
+    if (end - begin > 32) {
+      std::sort(s + begin, s + end, [](const Span& a, const Span& b) { return a.x0 < b.x0; });
+    }
+    for (int32_t i = begin + 1; i < end; ++i) {
+      const Span v = s[i];
+      int32_t j = i - 1;
+      while (j >= begin && s[j].x0 > v.x0) {
+        s[j + 1] = s[j];
+        --j;
+      }
+      s[j + 1] = v;
+    }
+    start[y] = write;
+    for (int32_t i = begin; i < end; ++i) {
+      if (write > start[y] && s[i].x0 <= s[write - 1].x1) {
+        s[write - 1].x1 = std::max(s[write - 1].x1, s[i].x1);
+      } else {
+        s[write++] = s[i];
+      }
+    }
+    begin = end;
+  }
+  start[ymax_ + 1] = write;
+  spans_.resize(static_cast<size_t>(write));
+  normalized_ = true;
+}
+
+int64_t RowSpans::Count() const {
+  UMBRA_CHECK(normalized_, "RowSpans::Count before Normalize()");
+  int64_t n = 0;
+  for (const Span& s : spans_) n += s.length();
+  return n;
+}
+
+}  // namespace umbra::image

@@ -1,0 +1,62 @@
+// Silhouettes of the body model per camera (thesis 4.3, 4.4.2), as merged per-row spans.
+//
+// The surface is drawn as convex pieces: the projected hull of two neighbouring slices of a
+// part (caps included), scan-converted straight into row spans instead of rasterising ~2000
+// small triangles (DESIGN.md, "the hot path"). Within a part, neighbouring slices are close
+// enough that their hull follows the surface to within a pixel or two at tracking resolutions.
+// Partial models draw only the parts in a PartMask.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "umbra/body/kinematics.h"
+#include "umbra/body/surface.h"
+#include "umbra/camera/camera.h"
+#include "umbra/image/row_spans.h"
+
+namespace umbra::render {
+
+// Per-thread buffers of SilhouetteRenderer; reused across calls, so steady-state rendering
+// allocates nothing.
+struct RenderScratch {
+  std::vector<float> xyz;    // world vertices of the drawn parts, packed
+  std::vector<float> uv;     // their projections
+  std::vector<float> depth;  // their camera depths
+  std::vector<Eigen::Vector2f> points;
+  std::vector<Eigen::Vector2f> hull;
+  std::vector<float> left, right;  // per row of one piece
+};
+
+class SilhouetteRenderer {
+ public:
+  explicit SilhouetteRenderer(const body::SurfaceTemplate& layout = body::SurfaceTemplate::Get());
+
+  // Renders the parts in `parts` of the posed surface `world_vertices` (PoseState::WorldVertices)
+  // into `out`, which is reset to the camera's image size and normalized on return. Pieces
+  // with a vertex closer than 10 mm to the camera plane are skipped (no body is that close).
+  void Render(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& world_vertices,
+              const body::PartMask& parts, RenderScratch& scratch, image::RowSpans* out) const;
+
+  // Number of convex pieces of the whole model.
+  int num_pieces() const { return static_cast<int>(pieces_.size()); }
+
+ private:
+  struct Piece {
+    int part;
+    int first_vertex;  // contiguous vertices of two neighbouring slices
+    int num_vertices;
+  };
+  std::vector<Piece> pieces_;
+  std::array<std::pair<int, int>, body::kNumParts> part_pieces_{};  // [first, end) into pieces_
+};
+
+// Fills the convex polygon `hull` (counter-clockwise or clockwise) into `out`: the pixels whose
+// centres (integer coordinates, OpenCV's convention) lie inside. Exposed for tests.
+void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
+                       image::RowSpans* out);
+
+// Andrew's monotone chain; returns the hull counter-clockwise without repeated points.
+void ConvexHull(std::vector<Eigen::Vector2f>& points, std::vector<Eigen::Vector2f>* hull);
+
+}  // namespace umbra::render
