@@ -17,9 +17,14 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "umbra 0.1.0");
   umbra::cli::GlobalOptions global;
 
-  umbra::cli::Runner model = umbra::cli::AddModelCommands(app, global);
-  umbra::cli::Runner import_bvh = umbra::cli::AddImportBvhCommand(app, global);
-  umbra::cli::Runner exporters = umbra::cli::AddExportCommands(app, global);
+  // Each Add*Command registers its subcommands and returns a runner that returns -1 when none
+  // of them was chosen.
+  const std::vector<umbra::cli::Runner> runners = {
+      umbra::cli::AddModelCommands(app, global),
+      umbra::cli::AddImportBvhCommand(app, global),
+      umbra::cli::AddExportCommands(app, global),
+      umbra::cli::AddEvalCommand(app, global),
+  };
 
   try {
     app.parse(argc, argv);
@@ -29,11 +34,9 @@ int main(int argc, char** argv) {
   spdlog::set_level(global.quiet ? spdlog::level::warn : spdlog::level::info);
   spdlog::set_pattern("%^%l%$: %v");
   try {
-    for (auto* runner : {&model, &import_bvh, &exporters}) {
-      if (*runner) {
-        const int rc = (*runner)();
-        if (rc >= 0) return rc;
-      }
+    for (const auto& runner : runners) {
+      const int rc = runner();
+      if (rc >= 0) return rc;
     }
     std::fprintf(stderr, "umbra: no command ran\n");
     return 2;

@@ -7,3 +7,9 @@ umbra_add_module(image
 umbra_add_test(umbra_image_test
   SOURCES mask_test.cc mask_badarg_test.cc
   DEPS umbra::image GTest::gmock)
+
+# Bit-packed rows count pixels with popcount; without -mpopcnt GCC calls a slow libgcc routine.
+# Every x86-64 CPU since 2008 (x86-64-v2) has the instruction.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(bit_mask.cc PROPERTIES COMPILE_OPTIONS "-mpopcnt")
+endif()

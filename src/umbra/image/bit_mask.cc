@@ -96,21 +96,23 @@ Mask BitMask::ToMask() const {
     const uint64_t* r = row(y);
     uint64_t carry = 0, starts, ends;
     int32_t x0 = 0;
+    bool open = false;  // starts and ends alternate
     for (int i = 0; i < words_; ++i) {
       starts_ends(r[i], carry, &starts, &ends);
-      uint64_t events = starts | ends;
-      while (events != 0) {
-        const int b = std::countr_zero(events);
-        const uint64_t bit = uint64_t{1} << b;
-        if (starts & bit) {
-          x0 = 64 * i + b;
+      while (true) {
+        if (!open) {
+          if (starts == 0) break;
+          x0 = 64 * i + std::countr_zero(starts);
+          starts &= starts - 1;
         } else {
-          out.Push(x0, 64 * i + b);
+          if (ends == 0) break;
+          out.Append(x0, 64 * i + std::countr_zero(ends));
+          ends &= ends - 1;
         }
-        events &= events - 1;
+        open = !open;
       }
     }
-    if (carry) out.Push(x0, width_);
+    if (open) out.Append(x0, width_);  // a run up to a width that is a multiple of 64
     out.EndRow();
   }
   return out.Finish();
@@ -124,7 +126,8 @@ int64_t BitMask::Count() const {
 
 void Xor(const BitMask& a, const BitMask& b, BitMask* out) {
   UMBRA_CHECK(a.width() == b.width() && a.height() == b.height(), "BitMask sizes differ");
-  if (out->width() != a.width() || out->height() != a.height()) *out = BitMask(a.width(), a.height());
+  if (out->width() != a.width() || out->height() != a.height())
+    *out = BitMask(a.width(), a.height());
   const size_t n = static_cast<size_t>(a.words_per_row()) * a.height();
   const uint64_t* pa = a.row(0);
   const uint64_t* pb = b.row(0);

@@ -25,9 +25,9 @@ int PrefixRow(std::span<const Span> runs, int width, Set set) {
 
 void CheckWidth(const Mask& foreground) {
   if (foreground.width() > kMaxWidth) {
-    throw InputError("mask", "",
-                     "width " + std::to_string(foreground.width()) + " exceeds " +
-                         std::to_string(kMaxWidth));
+    throw InputError(
+        "mask", "",
+        "width " + std::to_string(foreground.width()) + " exceeds " + std::to_string(kMaxWidth));
   }
 }
 
@@ -70,9 +70,8 @@ void ForegroundIndex::Build(const Mask& foreground, const Mask& blocked) {
   count_unblocked_ = 0;
   for (int y = 0; y < height_; ++y) {
     Prefix2* row = u_.data() + y * stride_;
-    count_unblocked_ += PrefixRow(f_not_b.Row(y), width_, [row](int x, int c) {
-      row[x].f_not_b = static_cast<uint16_t>(c);
-    });
+    count_unblocked_ += PrefixRow(
+        f_not_b.Row(y), width_, [row](int x, int c) { row[x].f_not_b = static_cast<uint16_t>(c); });
     PrefixRow(not_b.Row(y), width_,
               [row](int x, int c) { row[x].not_b = static_cast<uint16_t>(c); });
   }

@@ -10,6 +10,9 @@
 // (set = processed, Eq. 5.5-5.6) is NOT(B).
 //
 // Memory: 2 bytes per pixel for F, 4 more with B. Widths above 65535 are rejected.
+// A built index is read-only: share one per camera between threads, each with its own RowSpans.
+// Measured (bench/bench_mask.cc): XorCount of a person-sized silhouette takes 0.2 / 0.32 /
+// 0.84 us at 384x288 / 640x480 / 1920x1080 (143 / 239 / 539 spans); Build 38 / 98 / 630 us.
 #pragma once
 
 #include <cstdint>

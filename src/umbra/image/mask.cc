@@ -153,8 +153,8 @@ bool Mask::Get(int x, int y) const {
   if (x < 0 || y < 0 || x >= width_ || y >= height_) return false;
   const std::span<const Span> row = Row(y);
   // First run ending after x.
-  auto it = std::upper_bound(row.begin(), row.end(), x,
-                             [](int v, const Span& r) { return v < r.x1; });
+  auto it =
+      std::upper_bound(row.begin(), row.end(), x, [](int v, const Span& r) { return v < r.x1; });
   return it != row.end() && it->x0 <= x;
 }
 

@@ -2,12 +2,16 @@
 //
 // A Mask is a width x height binary image. Each row holds its set pixels as sorted, disjoint,
 // non-adjacent half-open runs [x0, x1) (the thesis's "chords"), all rows in one flat array plus
-// row offsets. Every operation costs O(runs), not O(pixels), so for silhouettes it grows with
-// the image height rather than the area (Table 4.1); bench/bench_mask.cc compares this with
-// bit-packed rows (see the README of this module in mask.cc's header comment for the numbers).
+// row offsets; the form is canonical, so == compares pixels. Operations cost O(runs), not
+// O(pixels): for silhouettes they grow with the image height rather than its area (Table 4.1).
+// Measured (bench/bench_mask.cc, COUNT(XOR) of two silhouettes at 384x288 / 640x480 /
+// 1920x1080): run-length 0.6 / 1.0 / 2.2 us, bit-packed rows 0.6 / 1.6 / 11 us, cv::Mat 3.6 /
+// 10 / 99 us. Bit-packed rows win only on raw segmentation noise (thousands of runs), which is
+// why morphology switches to them internally for such masks (morphology.h).
 //
 // Errors: combining masks of different sizes throws umbra::InputError (source "mask"): masks
 // come from user data (videos, blocking layers), so a mismatch is a configuration error.
+// Const member functions may be called concurrently.
 #pragma once
 
 #include <cstdint>

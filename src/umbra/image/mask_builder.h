@@ -30,6 +30,8 @@ class MaskBuilder {
       runs.push_back({x0, x1});
     }
   }
+  // Appends a run known to start after the previous one's end + 1 (canonical already).
+  void Append(int32_t x0, int32_t x1) { mask_.runs_.push_back({x0, x1}); }
   void EndRow() { mask_.row_start_.push_back(static_cast<int32_t>(mask_.runs_.size())); }
   // Ends all remaining rows (they stay empty).
   Mask Finish() {

@@ -66,7 +66,8 @@ cv::Mat RandomNoise(int w, int h, Rng& rng, double density) {
 cv::Mat RandomSparse(int w, int h, Rng& rng, int n = 5) {
   cv::Mat m(h, w, CV_8UC1, cv::Scalar(0));
   if (w == 0 || h == 0) return m;
-  for (int i = 0; i < n; ++i) m.at<uint8_t>(static_cast<int>(rng() % h), static_cast<int>(rng() % w)) = 1;
+  for (int i = 0; i < n; ++i)
+    m.at<uint8_t>(static_cast<int>(rng() % h), static_cast<int>(rng() % w)) = 1;
   return m;
 }
 
@@ -100,15 +101,18 @@ struct Size {
   int w, h;
 };
 // Widths on both sides of multiples of 64, degenerate and empty images.
-const std::vector<Size> kSizes = {{0, 0},  {1, 1},   {5, 0},   {0, 5},   {1, 40},
-                                  {40, 1}, {63, 17}, {64, 9},  {65, 23}, {127, 31},
+const std::vector<Size> kSizes = {{0, 0},   {1, 1},    {5, 0},    {0, 5},   {1, 40},
+                                  {40, 1},  {63, 17},  {64, 9},   {65, 23}, {127, 31},
                                   {128, 4}, {130, 47}, {200, 150}};
 
 // Masks of every flavour for one size: empty, full, blobs, dense noise, isolated pixels.
 std::vector<cv::Mat> TestImages(Size s, Rng& rng) {
-  return {cv::Mat(s.h, s.w, CV_8UC1, cv::Scalar(0)), cv::Mat(s.h, s.w, CV_8UC1, cv::Scalar(255)),
-          RandomBlobs(s.w, s.h, rng), RandomBlobs(s.w, s.h, rng, 12, 0.0),
-          RandomNoise(s.w, s.h, rng, 0.5), RandomSparse(s.w, s.h, rng)};
+  return {cv::Mat(s.h, s.w, CV_8UC1, cv::Scalar(0)),
+          cv::Mat(s.h, s.w, CV_8UC1, cv::Scalar(255)),
+          RandomBlobs(s.w, s.h, rng),
+          RandomBlobs(s.w, s.h, rng, 12, 0.0),
+          RandomNoise(s.w, s.h, rng, 0.5),
+          RandomSparse(s.w, s.h, rng)};
 }
 
 TEST(MaskTest, RoundTripThroughMat) {
@@ -179,13 +183,13 @@ TEST(MaskTest, BooleanOpsMatchOpenCV) {
         cv::bitwise_and(ra, r_not_b, r_diff);
         const Mask m_and = And(a, b), m_or = Or(a, b), m_xor = Xor(a, b), m_diff = Diff(a, b);
         for (const Mask* m : {&m_and, &m_or, &m_xor, &m_diff}) ExpectCanonical(*m);
-        EXPECT_EQ(Differing(m_and, r_and), 0);  // Eq. 4.20
-        EXPECT_EQ(Differing(m_or, r_or), 0);    // Eq. 4.21
+        EXPECT_EQ(Differing(m_and, r_and), 0);    // Eq. 4.20
+        EXPECT_EQ(Differing(m_or, r_or), 0);      // Eq. 4.21
         EXPECT_EQ(Differing(m_diff, r_diff), 0);  // Eq. 4.22
-        EXPECT_EQ(Differing(m_xor, r_xor), 0);  // Eq. 4.23
+        EXPECT_EQ(Differing(m_xor, r_xor), 0);    // Eq. 4.23
         const int64_t n_xor = s.w * s.h > 0 ? cv::countNonZero(r_xor) : 0;
         const int64_t n_and = s.w * s.h > 0 ? cv::countNonZero(r_and) : 0;
-        EXPECT_EQ(m_xor.Count(), n_xor);  // Eq. 4.25
+        EXPECT_EQ(m_xor.Count(), n_xor);   // Eq. 4.25
         EXPECT_EQ(CountXor(a, b), n_xor);  // Eq. 4.26
         EXPECT_EQ(CountAnd(a, b), n_and);
       }
@@ -268,9 +272,9 @@ TEST(MaskTest, FillSpansMatchesPainting) {
 // --- Morphology --------------------------------------------------------------------------------
 
 cv::Mat Kernel(StructuringElement shape, int r) {
-  return cv::getStructuringElement(shape == StructuringElement::kDisc ? cv::MORPH_ELLIPSE
-                                                                      : cv::MORPH_RECT,
-                                   cv::Size(2 * r + 1, 2 * r + 1));
+  return cv::getStructuringElement(
+      shape == StructuringElement::kDisc ? cv::MORPH_ELLIPSE : cv::MORPH_RECT,
+      cv::Size(2 * r + 1, 2 * r + 1));
 }
 
 TEST(MorphologyTest, HalfWidthsMatchOpenCVKernels) {
@@ -297,7 +301,7 @@ TEST(MorphologyTest, PathChoice) {
 
 TEST(MorphologyTest, MatchesOpenCVExactly) {
   Rng rng(9);
-  const std::vector<Size> sizes = {{1, 1},   {63, 17}, {64, 9},   {65, 23},
+  const std::vector<Size> sizes = {{1, 1},    {63, 17}, {64, 9},   {65, 23},
                                    {130, 47}, {3, 30},  {200, 150}};
   for (Size s : sizes) {
     for (const cv::Mat& img : TestImages(s, rng)) {
@@ -317,8 +321,7 @@ TEST(MorphologyTest, MatchesOpenCVExactly) {
           // Both internal paths, whichever the public functions chose.
           EXPECT_EQ(Differing(internal::DilateRuns(a, r, shape), d), 0);
           EXPECT_EQ(
-              Differing(internal::Dilate(internal::BitMask::FromMask(a), r, shape).ToMask(), d),
-              0);
+              Differing(internal::Dilate(internal::BitMask::FromMask(a), r, shape).ToMask(), d), 0);
           EXPECT_EQ(Differing(Erode(a, r, shape), e), 0) << s.w << "x" << s.h << " r=" << r;
           EXPECT_EQ(Differing(Open(a, r, shape), o), 0) << s.w << "x" << s.h << " r=" << r;
           EXPECT_EQ(Differing(Close(a, r, shape), c), 0) << s.w << "x" << s.h << " r=" << r;
@@ -337,8 +340,8 @@ TEST(ComponentsTest, MatchOpenCVLabels) {
       const Mask a = Mask::FromMat(img);
       for (Connectivity conn : {Connectivity::k4, Connectivity::k8}) {
         cv::Mat labels, stats, centroids;
-        const int n = cv::connectedComponentsWithStats(
-            Binary(img), labels, stats, centroids, conn == Connectivity::k8 ? 8 : 4, CV_32S);
+        const int n = cv::connectedComponentsWithStats(Binary(img), labels, stats, centroids,
+                                                       conn == Connectivity::k8 ? 8 : 4, CV_32S);
         // OpenCV numbers components in its own scan order: compare sorted (box, area) lists.
         std::vector<std::tuple<int, int, int, int, int64_t>> ours, ref;
         for (const Component& c : Components(a, conn)) {
@@ -405,8 +408,8 @@ TEST(RowSpansTest, NormalizeMergesAdjacentOverlappingAndContained) {
   EXPECT_FALSE(s.normalized());
   s.Normalize();
   EXPECT_TRUE(s.normalized());
-  EXPECT_THAT(RowOf(s, 2), ::testing::ElementsAre(Span{0, 5}, Span{10, 30}, Span{50, 70},
-                                                  Span{80, 81}));
+  EXPECT_THAT(RowOf(s, 2),
+              ::testing::ElementsAre(Span{0, 5}, Span{10, 30}, Span{50, 70}, Span{80, 81}));
   EXPECT_THAT(RowOf(s, 5), ::testing::ElementsAre(Span{1, 100}));
   EXPECT_TRUE(RowOf(s, 3).empty());
   EXPECT_TRUE(RowOf(s, 7).empty());

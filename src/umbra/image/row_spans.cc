@@ -7,14 +7,15 @@ namespace umbra::image {
 
 void RowSpans::Reset(int width, int height) {
   if (width < 0 || height < 0) {
-    throw InputError("spans", "",
-                     "size " + std::to_string(width) + "x" + std::to_string(height) +
-                         " is negative");
+    throw InputError(
+        "spans", "",
+        "size " + std::to_string(width) + "x" + std::to_string(height) + " is negative");
   }
   width_ = width;
   height_ = height;
-  row_start_.assign(static_cast<size_t>(height) + 1, 0);
-  cursor_.assign(static_cast<size_t>(height), 0);
+  // Only [ymin, ymax + 1] of these is ever read, after Normalize() wrote it: no need to clear.
+  row_start_.resize(static_cast<size_t>(height) + 1);
+  cursor_.resize(static_cast<size_t>(height));
   Clear();
 }
 
@@ -26,7 +27,7 @@ void RowSpans::Normalize() {
   for (const Entry& e : raw_) ++start[e.y + 1];
   for (int y = ymin_; y <= ymax_; ++y) start[y + 1] += start[y];
   std::copy(start + ymin_, start + ymax_ + 1, cursor_.data() + ymin_);
-  spans_.resize(raw_.size());
+  if (spans_.size() < raw_.size()) spans_.resize(raw_.size());
   for (const Entry& e : raw_) spans_[cursor_[e.y]++] = e.span;
 
   // Per row: insertion sort by x0, then merge in place, compacting towards the front.
@@ -58,14 +59,14 @@ void RowSpans::Normalize() {
     begin = end;
   }
   start[ymax_ + 1] = write;
-  spans_.resize(static_cast<size_t>(write));
+  num_merged_ = static_cast<size_t>(write);
   normalized_ = true;
 }
 
 int64_t RowSpans::Count() const {
   UMBRA_CHECK(normalized_, "RowSpans::Count before Normalize()");
   int64_t n = 0;
-  for (const Span& s : spans_) n += s.length();
+  for (size_t i = 0; i < num_merged_; ++i) n += spans_[i].length();
   return n;
 }
 

@@ -33,7 +33,7 @@ class RowSpans {
   // Drops all spans, keeping size and memory.
   void Clear() {
     raw_.clear();
-    spans_.clear();
+    num_merged_ = 0;
     ymin_ = INT32_MAX;
     ymax_ = -1;
     normalized_ = true;
@@ -63,7 +63,7 @@ class RowSpans {
   int ymax() const { return ymax_; }
   bool empty() const { return raw_.empty(); }
   // Spans after Normalize(); before it, the number added.
-  size_t num_spans() const { return normalized_ ? spans_.size() : raw_.size(); }
+  size_t num_spans() const { return normalized_ ? num_merged_ : raw_.size(); }
 
   // The merged spans of row y (sorted, disjoint, non-adjacent); empty outside [ymin, ymax].
   // Requires normalized().
@@ -89,8 +89,9 @@ class RowSpans {
   int ymin_ = INT32_MAX;
   int ymax_ = -1;
   bool normalized_ = true;
-  std::vector<Entry> raw_;          // as added; kept so that Add after Normalize works
-  std::vector<Span> spans_;         // merged, grouped by row
+  std::vector<Entry> raw_;   // as added; kept so that Add after Normalize works
+  std::vector<Span> spans_;  // [0, num_merged_): merged, grouped by row; only grows
+  size_t num_merged_ = 0;
   std::vector<int32_t> row_start_;  // height + 1; valid on [ymin, ymax + 1]
   std::vector<int32_t> cursor_;     // height; scratch for the counting sort
 };

@@ -34,41 +34,42 @@ void ConvexHull(std::vector<Eigen::Vector2f>& p, std::vector<Eigen::Vector2f>* h
 
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out) {
-  if (hull.size() < 3) return;
-  float ymin_f = hull[0].y(), ymax_f = hull[0].y();
-  for (const auto& v : hull) {
-    ymin_f = std::min(ymin_f, v.y());
-    ymax_f = std::max(ymax_f, v.y());
+  const int n = static_cast<int>(hull.size());
+  if (n < 3) return;
+  int top = 0, bottom = 0;
+  for (int i = 1; i < n; ++i) {
+    if (hull[i].y() < hull[top].y()) top = i;
+    if (hull[i].y() > hull[bottom].y()) bottom = i;
   }
-  // Rows whose centre line y lies inside [ymin, ymax], clipped to the image.
-  const int y0 = std::max(0, static_cast<int>(std::ceil(ymin_f)));
-  const int y1 = std::min(out->height() - 1, static_cast<int>(std::floor(ymax_f)));
+  // Rows whose centre line lies inside [ymin, ymax], clipped to the image.
+  const int y0 = std::max(0, static_cast<int>(std::ceil(hull[top].y())));
+  const int y1 = std::min(out->height() - 1, static_cast<int>(std::floor(hull[bottom].y())));
   if (y0 > y1) return;
-  const int rows = y1 - y0 + 1;
-  scratch.left.assign(rows, 1e30f);
-  scratch.right.assign(rows, -1e30f);
-  const size_t n = hull.size();
-  for (size_t i = 0; i < n; ++i) {
-    const Eigen::Vector2f& a = hull[i];
-    const Eigen::Vector2f& b = hull[(i + 1) % n];
-    const float lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
-    const int ya = std::max(y0, static_cast<int>(std::ceil(lo)));
-    const int yb = std::min(y1, static_cast<int>(std::floor(hi)));
-    if (ya > yb) continue;
-    const float dy = b.y() - a.y();
-    const float slope = dy != 0 ? (b.x() - a.x()) / dy : 0.0f;
-    for (int y = ya; y <= yb; ++y) {
-      const float x = dy != 0 ? a.x() + (y - a.y()) * slope : std::min(a.x(), b.x());
-      const float x_other = dy != 0 ? x : std::max(a.x(), b.x());
-      float& l = scratch.left[y - y0];
-      float& r = scratch.right[y - y0];
-      l = std::min(l, x);
-      r = std::max(r, x_other);
+  // Two chains from top to bottom: one walking forwards through the vertex list, one backwards.
+  // Each keeps its current edge (a, b) with a.y <= y <= b.y.
+  struct Chain {
+    int a, b, step;
+  };
+  Chain c1{top, (top + 1) % n, 1}, c2{top, (top + n - 1) % n, n - 1};
+  auto advance = [&](Chain& c, float y) {
+    while ((hull[c.b].y() < y || hull[c.b].y() == hull[c.a].y()) && c.b != bottom) {
+      c.a = c.b;
+      c.b = (c.b + c.step) % n;
     }
-  }
+  };
+  auto x_at = [&](const Chain& c, float y) {
+    const Eigen::Vector2f& a = hull[c.a];
+    const Eigen::Vector2f& b = hull[c.b];
+    const float dy = b.y() - a.y();
+    if (dy <= 0) return a.x();
+    return a.x() + (y - a.y()) * (b.x() - a.x()) / dy;
+  };
   for (int y = y0; y <= y1; ++y) {
-    const float l = scratch.left[y - y0], r = scratch.right[y - y0];
-    if (l > r) continue;
+    const float fy = static_cast<float>(y);
+    advance(c1, fy);
+    advance(c2, fy);
+    float l = x_at(c1, fy), r = x_at(c2, fy);
+    if (l > r) std::swap(l, r);
     // Pixel centres x with l <= x <= r: [ceil(l), floor(r)], as a half-open span.
     out->Add(y, static_cast<int>(std::ceil(l)), static_cast<int>(std::floor(r)) + 1);
   }
@@ -80,17 +81,117 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
     const int first = layout.part_first_vertex(part);
     const int count = layout.part_num_vertices(part);
     part_pieces_[part].first = static_cast<int>(pieces_.size());
-    // Slice boundaries within the part (vertices of a slice are contiguous).
+    if (count == 0) {
+      part_pieces_[part].second = part_pieces_[part].first;
+      continue;
+    }
+    // Slice boundaries within the part (vertices of a slice are contiguous). The part's first
+    // and last vertices are its cap vertices (surface.h: caps close the end rings).
     std::vector<int> starts;
     for (int v = first; v < first + count; ++v)
       if (v == first || vertex_slice[v] != vertex_slice[v - 1]) starts.push_back(v);
     starts.push_back(first + count);
     const int slices = static_cast<int>(starts.size()) - 1;
-    if (slices == 1) pieces_.push_back({part, starts[0], starts[1] - starts[0]});
-    for (int s = 0; s + 1 < slices; ++s)
-      pieces_.push_back({part, starts[s], starts[s + 2] - starts[s]});
+    const int bottom_cap = first, top_cap = first + count - 1;
+    auto add_slice_runs = [&](int s) {
+      int v0 = starts[s], v1 = starts[s + 1];
+      if (v0 == bottom_cap) {
+        runs_.push_back({v0, 1});
+        ++v0;
+      }
+      const bool top = v1 - 1 == top_cap;
+      if (top) --v1;
+      if (v1 > v0) runs_.push_back({v0, v1 - v0});
+      if (top) runs_.push_back({top_cap, 1});
+    };
+    auto add_piece = [&](int s0, int s1) {
+      Piece piece{part, starts[s0], starts[s1 + 1] - starts[s0], static_cast<int>(runs_.size()), 0};
+      for (int s = s0; s <= s1; ++s) add_slice_runs(s);
+      piece.num_runs = static_cast<int>(runs_.size()) - piece.first_run;
+      pieces_.push_back(piece);
+    };
+    if (slices == 1) add_piece(0, 0);
+    for (int s = 0; s + 1 < slices; ++s) add_piece(s, s + 1);
     part_pieces_[part].second = static_cast<int>(pieces_.size());
   }
+}
+
+void SilhouetteRenderer::PieceHull(const Piece& piece, RenderScratch& scratch) const {
+  auto& pts = scratch.points;
+  auto& ends = scratch.run_ends;
+  pts.clear();
+  ends.clear();
+  bool monotone = true;
+  auto uv = [&](int v) { return Eigen::Vector2f(scratch.uv[2 * v], scratch.uv[2 * v + 1]); };
+  for (int r = piece.first_run; r < piece.first_run + piece.num_runs; ++r) {
+    const Run& run = runs_[r];
+    const int n = run.num_vertices;
+    if (n < 3) {
+      for (int k = 0; k < n; ++k) {
+        pts.push_back(uv(run.first_vertex + k));
+        ends.push_back(static_cast<int>(pts.size()));
+      }
+      continue;
+    }
+    int imin = 0, imax = 0;
+    for (int k = 1; k < n; ++k) {
+      const float x = scratch.uv[2 * (run.first_vertex + k)];
+      if (x < scratch.uv[2 * (run.first_vertex + imin)]) imin = k;
+      if (x > scratch.uv[2 * (run.first_vertex + imax)]) imax = k;
+    }
+    for (int step : {1, n - 1}) {  // forwards and backwards from the leftmost to the rightmost
+      float last_x = -1e30f;
+      for (int k = imin;; k = (k + step) % n) {
+        const Eigen::Vector2f p = uv(run.first_vertex + k);
+        monotone &= p.x() >= last_x;
+        last_x = p.x();
+        pts.push_back(p);
+        if (k == imax) break;
+      }
+      ends.push_back(static_cast<int>(pts.size()));
+    }
+  }
+  const auto less = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  };
+  if (!monotone) {
+    ConvexHull(pts, &scratch.hull);
+    return;
+  }
+  // Merge the sorted runs pairwise (linear in the number of points per round).
+  auto& merged = scratch.merged;
+  auto& new_ends = scratch.new_run_ends;
+  while (ends.size() > 1) {
+    merged.resize(pts.size());
+    new_ends.clear();
+    int begin = 0;
+    size_t i = 0;
+    for (; i + 1 < ends.size(); i += 2) {
+      std::merge(pts.begin() + begin, pts.begin() + ends[i], pts.begin() + ends[i],
+                 pts.begin() + ends[i + 1], merged.begin() + begin, less);
+      begin = ends[i + 1];
+      new_ends.push_back(begin);
+    }
+    if (i < ends.size()) {
+      std::copy(pts.begin() + begin, pts.begin() + ends[i], merged.begin() + begin);
+      new_ends.push_back(ends[i]);
+    }
+    pts.swap(merged);
+    ends.swap(new_ends);
+  }
+  // Andrew's monotone chain on the sorted points.
+  auto& h = scratch.hull;
+  h.resize(2 * pts.size() + 1);
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && Cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && Cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  h.resize(k > 1 ? k - 1 : k);
 }
 
 void SilhouetteRenderer::Render(const camera::Camera& camera,
@@ -121,17 +222,11 @@ void SilhouetteRenderer::Render(const camera::Camera& camera,
     if (!parts.test(part)) continue;
     for (int i = part_pieces_[part].first; i < part_pieces_[part].second; ++i) {
       const Piece& piece = pieces_[i];
-      scratch.points.clear();
       bool visible = true;
-      for (int v = piece.first_vertex; v < piece.first_vertex + piece.num_vertices; ++v) {
-        if (!(scratch.depth[v] > kNearMm)) {
-          visible = false;
-          break;
-        }
-        scratch.points.emplace_back(scratch.uv[2 * v], scratch.uv[2 * v + 1]);
-      }
+      for (int v = piece.first_vertex; v < piece.first_vertex + piece.num_vertices; ++v)
+        visible &= scratch.depth[v] > kNearMm;
       if (!visible) continue;
-      ConvexHull(scratch.points, &scratch.hull);
+      PieceHull(piece, scratch);
       FillConvexPolygon(scratch.hull, scratch, out);
     }
   }

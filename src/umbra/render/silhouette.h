@@ -24,6 +24,8 @@ struct RenderScratch {
   std::vector<float> uv;     // their projections
   std::vector<float> depth;  // their camera depths
   std::vector<Eigen::Vector2f> points;
+  std::vector<Eigen::Vector2f> merged;
+  std::vector<int> run_ends, new_run_ends;
   std::vector<Eigen::Vector2f> hull;
   std::vector<float> left, right;  // per row of one piece
 };
@@ -42,11 +44,23 @@ class SilhouetteRenderer {
   int num_pieces() const { return static_cast<int>(pieces_.size()); }
 
  private:
+  // A run of a piece's vertices: a ring (a planar convex polygon in cyclic order, whose
+  // projection is convex too) or a single cap vertex.
+  struct Run {
+    int first_vertex;
+    int num_vertices;
+  };
   struct Piece {
     int part;
     int first_vertex;  // contiguous vertices of two neighbouring slices
     int num_vertices;
+    int first_run;
+    int num_runs;
   };
+  // The hull of a piece: rings give two x-monotone chains each, merged in linear time, then
+  // the monotone chain; falls back to sorting if a projected ring is not convex (seen edge-on).
+  void PieceHull(const Piece& piece, RenderScratch& scratch) const;
+  std::vector<Run> runs_;
   std::vector<Piece> pieces_;
   std::array<std::pair<int, int>, body::kNumParts> part_pieces_{};  // [first, end) into pieces_
 };

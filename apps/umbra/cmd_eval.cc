@@ -1,0 +1,69 @@
+// umbra eval --truth A.csv --estimate B.csv [--out DIR] [--json]
+#include <filesystem>
+#include <iostream>
+
+#include "cli.h"
+#include "umbra/eval/joint_error.h"
+
+namespace umbra::cli {
+
+Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
+  struct Args {
+    std::string truth, estimate, out;
+    std::vector<std::string> joints;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "3D joint errors of an estimate against the truth (per frame mean and maximum)");
+  cmd->add_option("--truth", args->truth, "True joints CSV")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--estimate", args->estimate, "Estimated joints CSV")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--out", args->out,
+                  "Folder for errors.csv and errors.png (default: next to the estimate)");
+  cmd->add_option("--joints", args->joints,
+                  "Joints to evaluate (default: BEC OSL OSR USL USR FUL FUR OAL OAR UAL UAR HAL "
+                  "HAR OHW KO0, the HumanEva set)");
+  cmd->add_flag("--json", global.json, "Print a JSON summary");
+  cmd->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
+
+  return [=, &global]() -> int {
+    if (!cmd->parsed()) return -1;
+    const auto truth = io::ReadJointTrack(args->truth);
+    const auto estimate = io::ReadJointTrack(args->estimate);
+    const auto joints = args->joints.empty() ? eval::EvaluationJoints() : args->joints;
+    const auto s = eval::CompareJointTracks(truth, estimate, joints, args->truth, args->estimate);
+    std::filesystem::path out = args->out.empty()
+                                    ? std::filesystem::path(args->estimate).parent_path()
+                                    : std::filesystem::path(args->out);
+    if (out.empty()) out = ".";
+    std::filesystem::create_directories(out);
+    eval::WriteErrorCsv(out / "errors.csv", s);
+    eval::WriteErrorPlot(out / "errors.png", s,
+                         std::filesystem::path(args->estimate).filename().string());
+    if (global.json) {
+      nlohmann::json j;
+      j["frames"] = s.frames.size();
+      j["mean_mm"] = s.mean_mm;
+      j["median_mm"] = s.median_mm;
+      j["max_mm"] = s.max_mm;
+      j["rmse_mm"] = s.rmse_mm;
+      j["worst_frame"] = s.worst_frame;
+      j["joints"] = s.joints;
+      j["joint_mean_mm"] = s.joint_mean_mm;
+      j["csv"] = (out / "errors.csv").string();
+      j["plot"] = (out / "errors.png").string();
+      PrintJson(j);
+    } else if (!global.quiet) {
+      std::printf(
+          "%zu frames: mean joint error %.1f mm (median %.1f), worst frame %d with %.1f mm\n",
+          s.frames.size(), s.mean_mm, s.median_mm, s.worst_frame, s.max_mm);
+      for (size_t j = 0; j < s.joints.size(); ++j)
+        std::printf("  %-4s %6.1f mm\n", s.joints[j].c_str(), s.joint_mean_mm[j]);
+      std::printf("wrote %s and %s\n", (out / "errors.csv").c_str(), (out / "errors.png").c_str());
+    }
+    return 0;
+  };
+}
+
+}  // namespace umbra::cli
