@@ -46,9 +46,13 @@ ParameterSet::ParameterSet(Which which) {
     case Which::kUpright:
       name_ = "upright";
       break;
+    case Which::kUpper:
+      name_ = "upper";
+      break;
   }
   const bool raw = which == Which::kRaw;
-  coupled_groups_ = {!raw && which != Which::kUpright, !raw, !raw};
+  const bool upper = which == Which::kUpper;
+  coupled_groups_ = {!raw && which != Which::kUpright && !upper, !raw, !raw};
 
   for (int axis = 0; axis < 3; ++axis) {
     params_.push_back({std::string("BEC.") + "xyz"[axis], Parameter::Kind::kTranslation, kBEC, -1,
@@ -79,6 +83,19 @@ ParameterSet::ParameterSet(Which which) {
   }
   auto in_set = [&](int part) {
     if (raw) return true;
+    if (upper) {
+      switch (part) {
+        case kSBL:
+        case kOAL:
+        case kUAL:
+        case kSBR:
+        case kOAR:
+        case kUAR:
+          return true;
+        default:
+          return false;
+      }
+    }
     if (SpineGroupOf(part) >= 0) return false;  // coupled, or fixed at q = 0.5 (upright)
     switch (part) {
       case kBRK:
@@ -99,7 +116,14 @@ ParameterSet::ParameterSet(Which which) {
   for (int part = 1; part < kNumParts; ++part) {
     if (!in_set(part)) continue;
     for (int axis = 0; axis < 3; ++axis)
-      if (Part(part).IsFree(axis)) add_rotation(part, axis);
+      if (Part(part).IsFree(axis) && (!upper || Part(part).vmax_deg_per_s[axis] > 0))
+        add_rotation(part, axis);
+  }
+  if (upper) {
+    // The lower body stands still (4.6.1.2): the pelvis keeps its position and tilt (vmax 0, so
+    // the motion model never moves them) and only turns about the vertical.
+    for (Parameter& p : params_)
+      if (p.part == kBEC && !(p.kind == Parameter::Kind::kRotation && p.axis == 0)) p.vmax = 0;
   }
   for (const Parameter& p : params_) {
     if (p.kind == Parameter::Kind::kSpine)
@@ -125,6 +149,10 @@ const ParameterSet& ParameterSet::Upright() {
   static const ParameterSet s(Which::kUpright);
   return s;
 }
+const ParameterSet& ParameterSet::Upper() {
+  static const ParameterSet s(Which::kUpper);
+  return s;
+}
 
 std::vector<std::string_view> ParameterSet::Names() {
   return {"raw", "full", "tracking", "upright"};
@@ -135,9 +163,16 @@ const ParameterSet& ParameterSet::Get(std::string_view name, std::string_view op
   if (name == "full") return Full();
   if (name == "tracking") return Tracking();
   if (name == "upright") return Upright();
+  if (name == "upper") return Upper();
   throw InputError(std::string(option), "",
                    "unknown parameter set '" + std::string(name) +
-                       "'; expected one of raw, full, tracking, upright");
+                       "'; expected one of raw, full, tracking, upright, upper");
+}
+
+int ParameterSet::FreeCount() const {
+  int n = 0;
+  for (const Parameter& p : params_) n += p.vmax > 0;
+  return n;
 }
 
 int ParameterSet::Find(std::string_view name) const {

@@ -49,13 +49,17 @@ struct Parameter {
 // A pose parameterisation: which axes are free and how the coupled spine maps (3.3.1).
 class ParameterSet {
  public:
-  // The four sets of this project: "raw" (65), "full" (51), "tracking" (41), "upright" (38).
+  // The sets of this project: "raw" (65), "full" (51), "tracking" (41), "upright" (38), and
+  // "upper" (27 entries, 21 of them free: the upper-body experiments of 4.6.1.2 with the pelvis
+  // turning on the spot, the spine, shoulder blades, shoulders and elbows; the pelvis position
+  // and tilt are entries with zero velocity, the legs stay straight).
   // Throws InputError naming `option` when the name is unknown.
   static const ParameterSet& Get(std::string_view name, std::string_view option = "--set");
   static const ParameterSet& Raw();
   static const ParameterSet& Full();
   static const ParameterSet& Tracking();
   static const ParameterSet& Upright();
+  static const ParameterSet& Upper();
   static std::vector<std::string_view> Names();
 
   std::string_view name() const { return name_; }
@@ -64,6 +68,8 @@ class ParameterSet {
   const Parameter& parameter(int i) const { return params_[i]; }
   // Index of a parameter by name, or -1.
   int Find(std::string_view name) const;
+  // Parameters the motion model moves (vmax > 0): the set's degrees of freedom.
+  int FreeCount() const;
 
   // Pose vector -> all part angles. Axes outside the set are 0, spine groups outside the set
   // sit at q = 0.5 (the null pose of 3.3.1).
@@ -94,7 +100,7 @@ class ParameterSet {
   static constexpr double kRootTranslationVmax = 1500.0;  // mm/s
 
  private:
-  enum class Which { kRaw, kFull, kTracking, kUpright };
+  enum class Which { kRaw, kFull, kTracking, kUpright, kUpper };
   explicit ParameterSet(Which which);
 
   std::string name_;

@@ -33,6 +33,8 @@ TEST(ParameterSet, Sizes) {
   EXPECT_EQ(ParameterSet::Full().size(), 51);
   EXPECT_EQ(ParameterSet::Tracking().size(), 41);
   EXPECT_EQ(ParameterSet::Upright().size(), 38);
+  EXPECT_EQ(ParameterSet::Upper().FreeCount(), 21);
+  EXPECT_EQ(ParameterSet::Tracking().FreeCount(), ParameterSet::Tracking().size() - 2);
 }
 
 TEST(ParameterSet, RawCoversEveryFreeAxis) {
