@@ -51,6 +51,17 @@ class RowSpans {
     normalized_ = false;
   }
 
+  // Appends all spans added to `other` (same size; before its Normalize or after), so that
+  // spans rendered separately (e.g. per body part) can be combined cheaply.
+  void Append(const RowSpans& other) {
+    UMBRA_CHECK(other.width_ == width_ && other.height_ == height_, "RowSpans sizes differ");
+    if (other.raw_.empty()) return;
+    raw_.insert(raw_.end(), other.raw_.begin(), other.raw_.end());
+    ymin_ = std::min(ymin_, other.ymin_);
+    ymax_ = std::max(ymax_, other.ymax_);
+    normalized_ = false;
+  }
+
   // Sorts each row's spans and merges overlapping and adjacent ones. O(spans + rows spanned),
   // insertion sort per row (rows hold few spans). Needed before Row(), Count() and XorCount.
   void Normalize();

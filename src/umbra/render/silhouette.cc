@@ -3,10 +3,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "umbra/util/error.h"
+
 namespace umbra::render {
 namespace {
 
 constexpr float kNearMm = 10.0f;
+// Limits of a piece's structure (checked when the renderer is built).
+constexpr int kMaxRuns = 4;    // cap + two rings + cap
+constexpr int kMaxChain = 40;  // vertices on one side of a ring, plus one
+
+// ceil and floor without a libm call (no SSE4.1 rounding at the baseline x86-64 target).
+inline int FastCeil(float x) {
+  const int i = static_cast<int>(x);
+  return i + (x > static_cast<float>(i));
+}
+inline int FastFloor(float x) {
+  const int i = static_cast<int>(x);
+  return i - (x < static_cast<float>(i));
+}
 
 float Cross(const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
   return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
@@ -32,47 +47,58 @@ void ConvexHull(std::vector<Eigen::Vector2f>& p, std::vector<Eigen::Vector2f>* h
   h.resize(k > 1 ? k - 1 : k);
 }
 
-void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
-                       image::RowSpans* out) {
+void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out) {
   const int n = static_cast<int>(hull.size());
   if (n < 3) return;
   int top = 0, bottom = 0;
   for (int i = 1; i < n; ++i) {
-    if (hull[i].y() < hull[top].y()) top = i;
-    if (hull[i].y() > hull[bottom].y()) bottom = i;
+    if (hull[i].y < hull[top].y) top = i;
+    if (hull[i].y > hull[bottom].y) bottom = i;
   }
   // Rows whose centre line lies inside [ymin, ymax], clipped to the image.
-  const int y0 = std::max(0, static_cast<int>(std::ceil(hull[top].y())));
-  const int y1 = std::min(out->height() - 1, static_cast<int>(std::floor(hull[bottom].y())));
+  const int y0 = std::max(0, FastCeil(hull[top].y));
+  const int y1 = std::min(out->height() - 1, FastFloor(hull[bottom].y));
   if (y0 > y1) return;
   // Two chains from top to bottom: one walking forwards through the vertex list, one backwards.
   // Each keeps its current edge (a, b) with a.y <= y <= b.y.
   struct Chain {
     int a, b, step;
+    float slope;
   };
-  Chain c1{top, (top + 1) % n, 1}, c2{top, (top + n - 1) % n, n - 1};
+  auto slope = [&](int a, int b) {
+    const float dy = hull[b].y - hull[a].y;
+    return dy > 0 ? (hull[b].x - hull[a].x) / dy : 0.0f;
+  };
+  Chain c1{top, (top + 1) % n, 1, 0}, c2{top, (top + n - 1) % n, n - 1, 0};
+  c1.slope = slope(c1.a, c1.b);
+  c2.slope = slope(c2.a, c2.b);
   auto advance = [&](Chain& c, float y) {
-    while ((hull[c.b].y() < y || hull[c.b].y() == hull[c.a].y()) && c.b != bottom) {
+    bool moved = false;
+    while ((hull[c.b].y < y || hull[c.b].y == hull[c.a].y) && c.b != bottom) {
       c.a = c.b;
-      c.b = (c.b + c.step) % n;
+      c.b += c.step;
+      if (c.b >= n) c.b -= n;
+      moved = true;
     }
-  };
-  auto x_at = [&](const Chain& c, float y) {
-    const Eigen::Vector2f& a = hull[c.a];
-    const Eigen::Vector2f& b = hull[c.b];
-    const float dy = b.y() - a.y();
-    if (dy <= 0) return a.x();
-    return a.x() + (y - a.y()) * (b.x() - a.x()) / dy;
+    if (moved) c.slope = slope(c.a, c.b);
   };
   for (int y = y0; y <= y1; ++y) {
     const float fy = static_cast<float>(y);
     advance(c1, fy);
     advance(c2, fy);
-    float l = x_at(c1, fy), r = x_at(c2, fy);
+    float l = hull[c1.a].x + (fy - hull[c1.a].y) * c1.slope;
+    float r = hull[c2.a].x + (fy - hull[c2.a].y) * c2.slope;
     if (l > r) std::swap(l, r);
     // Pixel centres x with l <= x <= r: [ceil(l), floor(r)], as a half-open span.
-    out->Add(y, static_cast<int>(std::ceil(l)), static_cast<int>(std::floor(r)) + 1);
+    out->Add(y, FastCeil(l), FastFloor(r) + 1);
   }
+}
+
+void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
+                       image::RowSpans* out) {
+  scratch.poly.clear();
+  for (const auto& p : hull) scratch.poly.push_back({p.x(), p.y()});
+  FillConvexPolygon(scratch.poly, out);
 }
 
 SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
@@ -108,6 +134,9 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
       Piece piece{part, starts[s0], starts[s1 + 1] - starts[s0], static_cast<int>(runs_.size()), 0};
       for (int s = s0; s <= s1; ++s) add_slice_runs(s);
       piece.num_runs = static_cast<int>(runs_.size()) - piece.first_run;
+      UMBRA_CHECK(piece.num_runs <= kMaxRuns, "a surface piece has more than 4 vertex runs");
+      for (int r = piece.first_run; r < piece.first_run + piece.num_runs; ++r)
+        UMBRA_CHECK(runs_[r].num_vertices < kMaxChain, "a surface ring is too large");
       pieces_.push_back(piece);
     };
     if (slices == 1) add_piece(0, 0);
@@ -117,81 +146,134 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
 }
 
 void SilhouetteRenderer::PieceHull(const Piece& piece, RenderScratch& scratch) const {
-  auto& pts = scratch.points;
-  auto& ends = scratch.run_ends;
-  pts.clear();
-  ends.clear();
+  // The lower hull of a union of convex polygons is the lower hull of their lower chains (a
+  // supporting line of the union supports the polygon it touches), likewise the upper hull.
+  // Each ring contributes its two x-monotone chains, already sorted by x; the chains of a
+  // piece are merged on the fly while Andrew's monotone chain consumes them: no sorting, no
+  // intermediate buffers.
+  const float* uv = scratch.uv.data();
+  struct Chains {
+    Point2 lower[kMaxChain], upper[kMaxChain];
+    int num_lower = 0, num_upper = 0;
+  };
+  Chains chains[kMaxRuns];
+  int num_chains = 0;
   bool monotone = true;
-  auto uv = [&](int v) { return Eigen::Vector2f(scratch.uv[2 * v], scratch.uv[2 * v + 1]); };
   for (int r = piece.first_run; r < piece.first_run + piece.num_runs; ++r) {
     const Run& run = runs_[r];
     const int n = run.num_vertices;
+    const float* p = uv + 2 * run.first_vertex;
+    Chains& c = chains[num_chains++];
     if (n < 3) {
-      for (int k = 0; k < n; ++k) {
-        pts.push_back(uv(run.first_vertex + k));
-        ends.push_back(static_cast<int>(pts.size()));
-      }
+      for (int k = 0; k < n; ++k)
+        c.lower[c.num_lower++] = c.upper[c.num_upper++] = {p[2 * k], p[2 * k + 1]};
       continue;
     }
     int imin = 0, imax = 0;
-    for (int k = 1; k < n; ++k) {
-      const float x = scratch.uv[2 * (run.first_vertex + k)];
-      if (x < scratch.uv[2 * (run.first_vertex + imin)]) imin = k;
-      if (x > scratch.uv[2 * (run.first_vertex + imax)]) imax = k;
+    float area = 0;
+    for (int k = 0; k < n; ++k) {
+      if (p[2 * k] < p[2 * imin]) imin = k;
+      if (p[2 * k] > p[2 * imax]) imax = k;
+      const int q = k + 1 < n ? k + 1 : 0;
+      area += p[2 * k] * p[2 * q + 1] - p[2 * q] * p[2 * k + 1];
     }
-    for (int step : {1, n - 1}) {  // forwards and backwards from the leftmost to the rightmost
-      float last_x = -1e30f;
-      for (int k = imin;; k = (k + step) % n) {
-        const Eigen::Vector2f p = uv(run.first_vertex + k);
-        monotone &= p.x() >= last_x;
-        last_x = p.x();
-        pts.push_back(p);
-        if (k == imax) break;
-      }
-      ends.push_back(static_cast<int>(pts.size()));
+    // Counter-clockwise (area > 0): forwards from the leftmost vertex runs along the lower side.
+    Point2* forward = area > 0 ? c.lower : c.upper;
+    Point2* backward = area > 0 ? c.upper : c.lower;
+    int nf = 0, nb = 0;
+    for (int k = imin;; k = k + 1 < n ? k + 1 : 0) {
+      forward[nf++] = {p[2 * k], p[2 * k + 1]};
+      if (k == imax) break;
     }
+    for (int k = imin;; k = k > 0 ? k - 1 : n - 1) {
+      backward[nb++] = {p[2 * k], p[2 * k + 1]};
+      if (k == imax) break;
+    }
+    for (int k = 1; k < nf; ++k) monotone &= forward[k].x >= forward[k - 1].x;
+    for (int k = 1; k < nb; ++k) monotone &= backward[k].x >= backward[k - 1].x;
+    c.num_lower = area > 0 ? nf : nb;
+    c.num_upper = area > 0 ? nb : nf;
   }
-  const auto less = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  };
-  if (!monotone) {
-    ConvexHull(pts, &scratch.hull);
+  auto& h = scratch.poly;
+  if (!monotone) {  // a ring seen edge-on: fall back to the general hull
+    scratch.points.clear();
+    for (int i = 0; i < num_chains; ++i) {
+      for (int k = 0; k < chains[i].num_lower; ++k)
+        scratch.points.emplace_back(chains[i].lower[k].x, chains[i].lower[k].y);
+      for (int k = 0; k < chains[i].num_upper; ++k)
+        scratch.points.emplace_back(chains[i].upper[k].x, chains[i].upper[k].y);
+    }
+    ConvexHull(scratch.points, &scratch.hull);
+    h.clear();
+    for (const auto& q : scratch.hull) h.push_back({q.x(), q.y()});
     return;
   }
-  // Merge the sorted runs pairwise (linear in the number of points per round).
-  auto& merged = scratch.merged;
-  auto& new_ends = scratch.new_run_ends;
-  while (ends.size() > 1) {
-    merged.resize(pts.size());
-    new_ends.clear();
-    int begin = 0;
-    size_t i = 0;
-    for (; i + 1 < ends.size(); i += 2) {
-      std::merge(pts.begin() + begin, pts.begin() + ends[i], pts.begin() + ends[i],
-                 pts.begin() + ends[i + 1], merged.begin() + begin, less);
-      begin = ends[i + 1];
-      new_ends.push_back(begin);
-    }
-    if (i < ends.size()) {
-      std::copy(pts.begin() + begin, pts.begin() + ends[i], merged.begin() + begin);
-      new_ends.push_back(ends[i]);
-    }
-    pts.swap(merged);
-    ends.swap(new_ends);
+  auto cross = [](const Point2& o, const Point2& a, const Point2& b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  int total = 0;
+  for (int i = 0; i < num_chains; ++i) total += chains[i].num_lower + chains[i].num_upper;
+  if (static_cast<int>(h.size()) < total + 2) h.resize(total + 2);
+  Point2* out = h.data();
+  int k = 0;
+  // Lower hull: ascending x over the lower chains.
+  int at[kMaxRuns] = {};
+  for (;;) {
+    int best = -1;
+    for (int i = 0; i < num_chains; ++i)
+      if (at[i] < chains[i].num_lower &&
+          (best < 0 || chains[i].lower[at[i]].x < chains[best].lower[at[best]].x))
+        best = i;
+    if (best < 0) break;
+    const Point2 q = chains[best].lower[at[best]++];
+    while (k >= 2 && cross(out[k - 2], out[k - 1], q) <= 0) --k;
+    out[k++] = q;
   }
-  // Andrew's monotone chain on the sorted points.
-  auto& h = scratch.hull;
-  h.resize(2 * pts.size() + 1);
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && Cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
+  // Upper hull: descending x over the upper chains.
+  const int t = k + 1;
+  for (int i = 0; i < num_chains; ++i) at[i] = chains[i].num_upper - 1;
+  for (;;) {
+    int best = -1;
+    for (int i = 0; i < num_chains; ++i)
+      if (at[i] >= 0 && (best < 0 || chains[i].upper[at[i]].x > chains[best].upper[at[best]].x))
+        best = i;
+    if (best < 0) break;
+    const Point2 q = chains[best].upper[at[best]--];
+    while (k >= t && cross(out[k - 2], out[k - 1], q) <= 0) --k;
+    out[k++] = q;
   }
-  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && Cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
+  h.resize(k > 1 ? k - 1 : k);  // the last point repeats the first
+}
+
+void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
+                                    const std::vector<Eigen::Vector3f>& world_vertices, int part,
+                                    RenderScratch& scratch, image::RowSpans* out) const {
+  const auto [first_piece, end_piece] = part_pieces_[part];
+  if (first_piece == end_piece) return;
+  const int v0 = pieces_[first_piece].first_vertex;
+  const int v1 = pieces_[end_piece - 1].first_vertex + pieces_[end_piece - 1].num_vertices;
+  const size_t n = world_vertices.size();
+  if (scratch.xyz.size() < 3 * n) {
+    scratch.xyz.resize(3 * n);
+    scratch.uv.resize(2 * n);
+    scratch.depth.resize(n);
   }
-  h.resize(k > 1 ? k - 1 : k);
+  for (int v = v0; v < v1; ++v) {
+    scratch.xyz[3 * v] = world_vertices[v].x();
+    scratch.xyz[3 * v + 1] = world_vertices[v].y();
+    scratch.xyz[3 * v + 2] = world_vertices[v].z();
+  }
+  camera.ProjectMany(scratch.xyz.data() + 3 * v0, v1 - v0, scratch.uv.data() + 2 * v0,
+                     scratch.depth.data() + v0);
+  for (int i = first_piece; i < end_piece; ++i) {
+    const Piece& piece = pieces_[i];
+    bool visible = true;
+    for (int v = piece.first_vertex; v < piece.first_vertex + piece.num_vertices; ++v)
+      visible &= scratch.depth[v] > kNearMm;
+    if (!visible) continue;
+    PieceHull(piece, scratch);
+    FillConvexPolygon(scratch.poly, out);
+  }
 }
 
 void SilhouetteRenderer::Render(const camera::Camera& camera,
@@ -199,36 +281,33 @@ void SilhouetteRenderer::Render(const camera::Camera& camera,
                                 const body::PartMask& parts, RenderScratch& scratch,
                                 image::RowSpans* out) const {
   out->Reset(camera.width(), camera.height());
-  const size_t n = world_vertices.size();
-  scratch.xyz.resize(3 * n);
-  scratch.uv.resize(2 * n);
-  scratch.depth.resize(n);
-  // Project the vertices of the drawn parts only (parts own contiguous vertex ranges).
-  for (int part = 0; part < body::kNumParts; ++part) {
-    if (!parts.test(part)) continue;
-    const auto [first_piece, end_piece] = part_pieces_[part];
-    if (first_piece == end_piece) continue;
-    const int v0 = pieces_[first_piece].first_vertex;
-    const int v1 = pieces_[end_piece - 1].first_vertex + pieces_[end_piece - 1].num_vertices;
-    for (int v = v0; v < v1; ++v) {
-      scratch.xyz[3 * v] = world_vertices[v].x();
-      scratch.xyz[3 * v + 1] = world_vertices[v].y();
-      scratch.xyz[3 * v + 2] = world_vertices[v].z();
+  for (int part = 0; part < body::kNumParts; ++part)
+    if (parts.test(part)) RenderPart(camera, world_vertices, part, scratch, out);
+  out->Normalize();
+}
+
+void SilhouetteRenderer::RenderCached(const camera::Camera& camera, body::PoseState& state,
+                                      const body::PartMask& parts, PartSpanCache& cache,
+                                      RenderScratch& scratch, image::RowSpans* out) const {
+  if (cache.state != &state || cache.spans[0].width() != camera.width() ||
+      cache.spans[0].height() != camera.height()) {
+    cache.state = &state;
+    for (int part = 0; part < body::kNumParts; ++part) {
+      cache.spans[part].Reset(camera.width(), camera.height());
+      cache.version[part] = ~std::uint64_t{0};
     }
-    camera.ProjectMany(scratch.xyz.data() + 3 * v0, v1 - v0, scratch.uv.data() + 2 * v0,
-                       scratch.depth.data() + v0);
   }
+  const std::vector<Eigen::Vector3f>* vertices = nullptr;
+  out->Reset(camera.width(), camera.height());
   for (int part = 0; part < body::kNumParts; ++part) {
     if (!parts.test(part)) continue;
-    for (int i = part_pieces_[part].first; i < part_pieces_[part].second; ++i) {
-      const Piece& piece = pieces_[i];
-      bool visible = true;
-      for (int v = piece.first_vertex; v < piece.first_vertex + piece.num_vertices; ++v)
-        visible &= scratch.depth[v] > kNearMm;
-      if (!visible) continue;
-      PieceHull(piece, scratch);
-      FillConvexPolygon(scratch.hull, scratch, out);
+    if (cache.version[part] != state.part_version(part)) {
+      if (!vertices) vertices = &state.WorldVertices();
+      cache.spans[part].Clear();
+      RenderPart(camera, *vertices, part, scratch, &cache.spans[part]);
+      cache.version[part] = state.part_version(part);
     }
+    out->Append(cache.spans[part]);
   }
   out->Normalize();
 }

@@ -8,6 +8,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "umbra/body/kinematics.h"
@@ -17,6 +19,10 @@
 
 namespace umbra::render {
 
+struct Point2 {
+  float x, y;
+};
+
 // Per-thread buffers of SilhouetteRenderer; reused across calls, so steady-state rendering
 // allocates nothing.
 struct RenderScratch {
@@ -24,10 +30,18 @@ struct RenderScratch {
   std::vector<float> uv;     // their projections
   std::vector<float> depth;  // their camera depths
   std::vector<Eigen::Vector2f> points;
-  std::vector<Eigen::Vector2f> merged;
-  std::vector<int> run_ends, new_run_ends;
+  std::vector<Point2> ring, lower, upper, poly;
   std::vector<Eigen::Vector2f> hull;
   std::vector<float> left, right;  // per row of one piece
+};
+
+// The spans of every part of the last pose rendered into one camera, keyed by the PoseState's
+// part versions (3.3.3): a part whose frame did not change is not projected or rasterised
+// again. One per camera and thread.
+struct PartSpanCache {
+  const void* state = nullptr;  // the PoseState the versions refer to
+  std::array<std::uint64_t, body::kNumParts> version{};
+  std::array<image::RowSpans, body::kNumParts> spans;
 };
 
 class SilhouetteRenderer {
@@ -39,6 +53,12 @@ class SilhouetteRenderer {
   // with a vertex closer than 10 mm to the camera plane are skipped (no body is that close).
   void Render(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& world_vertices,
               const body::PartMask& parts, RenderScratch& scratch, image::RowSpans* out) const;
+
+  // As Render, re-using `cache` for the parts whose frames did not change since the last call
+  // with the same `state` (the caching of 3.3.3 carried on to projections and spans).
+  void RenderCached(const camera::Camera& camera, body::PoseState& state,
+                    const body::PartMask& parts, PartSpanCache& cache, RenderScratch& scratch,
+                    image::RowSpans* out) const;
 
   // Number of convex pieces of the whole model.
   int num_pieces() const { return static_cast<int>(pieces_.size()); }
@@ -60,6 +80,9 @@ class SilhouetteRenderer {
   // The hull of a piece: rings give two x-monotone chains each, merged in linear time, then
   // the monotone chain; falls back to sorting if a projected ring is not convex (seen edge-on).
   void PieceHull(const Piece& piece, RenderScratch& scratch) const;
+  // Projects and rasterises one part into `out` (not normalized).
+  void RenderPart(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
+                  int part, RenderScratch& scratch, image::RowSpans* out) const;
   std::vector<Run> runs_;
   std::vector<Piece> pieces_;
   std::array<std::pair<int, int>, body::kNumParts> part_pieces_{};  // [first, end) into pieces_
@@ -69,6 +92,7 @@ class SilhouetteRenderer {
 // centres (integer coordinates, OpenCV's convention) lie inside. Exposed for tests.
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out);
+void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out);
 
 // Andrew's monotone chain; returns the hull counter-clockwise without repeated points.
 void ConvexHull(std::vector<Eigen::Vector2f>& points, std::vector<Eigen::Vector2f>* hull);

@@ -151,6 +151,29 @@ TEST_F(BodySilhouette, JointCentresOfThickPartsAreInside) {
   }
 }
 
+TEST_F(BodySilhouette, CachedRenderingEqualsFullRendering) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> angle(-0.6, 0.6);
+  std::uniform_int_distribution<int> pick(0, body::kNumParts - 1);
+  PartSpanCache cache;
+  image::RowSpans cached, full;
+  body::PoseAngles a = state_.angles();
+  for (int step = 0; step < 60; ++step) {
+    a.rotation[pick(rng)][step % 3] = angle(rng);
+    state_.Update(a);
+    body::PartMask parts = body::PartMask().set();
+    if (step % 4 == 1) parts.reset(body::kUAL).reset(body::kHAL);
+    renderer_.RenderCached(camera_, state_, parts, cache, scratch_, &cached);
+    renderer_.Render(camera_, state_.WorldVertices(), parts, scratch_, &full);
+    ASSERT_EQ(cached.Count(), full.Count()) << "step " << step;
+    for (int y = 0; y < camera_.height(); ++y) {
+      const auto r1 = cached.Row(y), r2 = full.Row(y);
+      ASSERT_EQ(std::vector<image::Span>(r1.begin(), r1.end()),
+                std::vector<image::Span>(r2.begin(), r2.end()));
+    }
+  }
+}
+
 TEST_F(BodySilhouette, PiecesBehindTheCameraAreSkipped) {
   const camera::Camera inside =
       camera::Camera::LookAt("in", 100, 100, 50, {0, 0, 1000}, {1000, 0, 1000}, {0, 0, 1});

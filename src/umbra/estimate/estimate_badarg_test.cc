@@ -1,0 +1,221 @@
+// Bad strategy and partition files: each case must throw umbra::InputError naming the file and
+// the key.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <functional>
+
+#include "umbra/estimate/estimator.h"
+#include "umbra/estimate/strategy.h"
+#include "umbra/testing/shared_data.h"
+#include "umbra/util/error.h"
+
+namespace umbra::estimate {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+struct Caught {
+  std::string source, where, message;
+};
+
+Caught InputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return {e.source(), e.where(), e.what()};
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return {};
+}
+
+// A minimal valid strategy with `schedule` and `stage` replacing the defaults.
+std::string Strategy(const std::string& schedule, const std::string& stage,
+                     const std::string& top = "") {
+  return top + "\n[schedule.s]\n" + schedule + "\n[[stage]]\n" + stage + "\n";
+}
+const std::string kGoodSchedule = "layers = 2\nbeta = [4, 8]";
+const std::string kGoodStage = "particles = 10\nschedule = \"s\"\nsequences = [[\"*\"]]";
+
+Caught ParseError(const std::string& text) {
+  return InputErrorOf([&] { ParseStrategy(text, "bad.toml", {}); });
+}
+
+TEST(EstimateBadArg, TheMinimalStrategyIsValid) {
+  EXPECT_NO_THROW(ParseStrategy(Strategy(kGoodSchedule, kGoodStage), "good.toml", {}));
+}
+
+TEST(EstimateBadArg, UnknownParameterName) {
+  const fs::path dir = testing::ScratchDir("estimate_badarg_param");
+  std::ofstream(dir / "parts.toml") << "[[partition]]\nname = \"a\"\nparameters = [\"BEC.x\"]\n"
+                                       "[[partition]]\nname = \"b\"\n"
+                                       "parameters = [\"OSL.rn\", \"OSL.rx\"]\n";
+  std::ofstream(dir / "s.toml") << Strategy(kGoodSchedule, kGoodStage,
+                                            "partitions = \"parts.toml\"");
+  const Caught c = InputErrorOf([&] { LoadStrategy(dir / "s.toml"); });
+  EXPECT_THAT(c.source, HasSubstr("parts.toml"));
+  EXPECT_THAT(c.where, HasSubstr("key partition[1].parameters[1]"));
+  EXPECT_THAT(c.message, HasSubstr("OSL.rx"));
+  // The same through PartitionTable directly.
+  const Caught d = InputErrorOf([&] {
+    PartitionTable({{"p", {"US.qx"}, {}}}, body::ParameterSet::Tracking(), "table.toml");
+  });
+  EXPECT_EQ(d.source, "table.toml");
+  EXPECT_THAT(d.where, HasSubstr("partition[0].parameters[0]"));
+}
+
+TEST(EstimateBadArg, MissingLayers) {
+  const Caught c = ParseError(Strategy("beta = 8", kGoodStage));
+  EXPECT_EQ(c.source, "bad.toml");
+  EXPECT_THAT(c.where, HasSubstr("key schedule.s.layers"));
+  EXPECT_THAT(c.message, HasSubstr("missing"));
+}
+
+TEST(EstimateBadArg, NegativeParticleCount) {
+  const Caught c = ParseError(
+      Strategy(kGoodSchedule, "particles = -5\nschedule = \"s\"\nsequences = [[\"*\"]]"));
+  EXPECT_EQ(c.source, "bad.toml");
+  EXPECT_THAT(c.where, HasSubstr("key stage[0].particles"));
+  EXPECT_THAT(c.where, HasSubstr("line"));
+  const Caught step = ParseError(Strategy(
+      kGoodSchedule,
+      "particles = 5\nschedule = \"s\"\nsequences = [[{ partitions = \"*\", particles = 0 }]]"));
+  EXPECT_THAT(step.where, HasSubstr("key stage[0].sequences[0][0].particles"));
+  const Caught budget = ParseError("budget = -1\n" + Strategy(kGoodSchedule, kGoodStage));
+  EXPECT_THAT(budget.where, HasSubstr("key budget"));
+}
+
+TEST(EstimateBadArg, BetaScheduleLengthMismatch) {
+  const Caught c = ParseError(Strategy("layers = 3\nbeta = [1, 2]", kGoodStage));
+  EXPECT_EQ(c.source, "bad.toml");
+  EXPECT_THAT(c.where, HasSubstr("key schedule.s.beta"));
+  EXPECT_THAT(c.message, HasSubstr("2 entries but layers = 3"));
+  const Caught a = ParseError(Strategy("layers = 3\nalpha = [1, 0.5, 0.5, 0.5]", kGoodStage));
+  EXPECT_THAT(a.where, HasSubstr("key schedule.s.alpha"));
+  const Caught s = ParseError(Strategy("layers = 3\nsurvival = [0.5]", kGoodStage));
+  EXPECT_THAT(s.where, HasSubstr("key schedule.s.survival"));
+}
+
+TEST(EstimateBadArg, BadScheduleValues) {
+  struct Case {
+    std::string schedule, key;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"layers = 0", "schedule.s.layers"},
+           {"layers = 2.5", "schedule.s.layers"},
+           {"layers = 2\nbeta = [1, -1]", "schedule.s.beta[1]"},
+           {"layers = 2\nalpha = 0", "schedule.s.alpha"},
+           {"layers = 2\nsurvival = 1.5", "schedule.s.survival"},
+           {"layers = 2\nbeta = 8\nsurvival = 0.3", "schedule.s.survival"},
+           {"layers = 2\ndiffusion = \"cholesky\"", "schedule.s.diffusion"},
+           {"layers = 2\nweight = \"ab\"\nbeta = 8", "schedule.s.beta"},
+           {"layers = 2\nweight = \"exp\"", "schedule.s.weight"},
+           {"adaptive = true\nlayers = 3", "schedule.s.layers"},
+           {"adaptive = true\nalpha = 0.5", "schedule.s.alpha"},
+           {"adaptive = true\nr = 1.5", "schedule.s.r"},
+           {"layers = 2\nr = 0.2", "schedule.s.r"},
+           {"layer = 2", "schedule.s.layer"},
+       }) {
+    SCOPED_TRACE(k.schedule);
+    const Caught c = ParseError(Strategy(k.schedule, kGoodStage));
+    EXPECT_EQ(c.source, "bad.toml");
+    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
+  }
+}
+
+TEST(EstimateBadArg, BadStages) {
+  struct Case {
+    std::string stage, key, what;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"particles = 10\nschedule = \"s\"\nsequences = [[\"hand\"]]",
+            "stage[0].sequences[0][0]", "unknown partition 'hand'"},
+           {"particles = 10\nschedule = \"t\"\nsequences = [[\"*\"]]", "stage[0].schedule",
+            "unknown schedule 't'"},
+           {"particles = 10\nsequences = [[\"*\"]]", "stage[0].sequences[0][0]", "no schedule"},
+           {"schedule = \"s\"\nsequences = [[\"*\"]]", "stage[0].particles", "missing"},
+           {"particles = 10\nschedule = \"s\"\nsequences = []", "stage[0].sequences", "at least"},
+           {"particles = 10\nschedule = \"s\"\nsequences = [[]]", "stage[0].sequences[0]",
+            "at least one step"},
+           {"particles = 10\nschedule = \"s\"\nsequences = [[\"head + \"]]",
+            "stage[0].sequences[0][0]", "empty partition name"},
+           {"particles = 10\nschedule = \"s\"\nsequences = [[\"* + head\"]]",
+            "stage[0].sequences[0][0]", "cannot be combined"},
+           {"particles = 10\nschedule = \"s\"\nsequences = [[\"head\", \"head\"]]",
+            "stage[0].sequences[0][1]", "twice"},
+           {"particles = 10\nschedule = \"s\"\nsequences = [[\"head\"], [\"upper_arm_left\"]]",
+            "stage[0].sequences[1]", "same parameters"},
+           {"particles = 10\nschedule = \"s\"\nsequence = [[\"*\"]]", "stage[0].sequence",
+            "unknown key"},
+       }) {
+    SCOPED_TRACE(k.stage);
+    const Caught c = ParseError(Strategy(kGoodSchedule, k.stage));
+    EXPECT_EQ(c.source, "bad.toml");
+    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
+    EXPECT_THAT(c.message, HasSubstr(k.what));
+  }
+  EXPECT_THAT(ParseError("[schedule.s]\nlayers = 1\n").where, HasSubstr("key stage"));
+  EXPECT_THAT(ParseError("[[stage]]\nparticles = 1\n").where, HasSubstr("key schedule"));
+}
+
+TEST(EstimateBadArg, SyntaxErrorNamesTheLine) {
+  const Caught c = ParseError("strategy = \"x\"\n[schedule.s]\nlayers = = 3\n");
+  EXPECT_EQ(c.source, "bad.toml");
+  EXPECT_THAT(c.where, HasSubstr("line 3"));
+}
+
+TEST(EstimateBadArg, MissingFiles) {
+  const fs::path dir = testing::ScratchDir("estimate_badarg_files");
+  const Caught none = InputErrorOf([&] { LoadStrategy(dir / "absent.toml"); });
+  EXPECT_THAT(none.source, HasSubstr("absent.toml"));
+  std::ofstream(dir / "s.toml") << Strategy(kGoodSchedule, kGoodStage,
+                                            "partitions = \"nowhere.toml\"");
+  const Caught parts = InputErrorOf([&] { LoadStrategy(dir / "s.toml"); });
+  EXPECT_THAT(parts.source, HasSubstr("s.toml"));
+  EXPECT_THAT(parts.where, HasSubstr("key partitions"));
+  EXPECT_THAT(parts.message, HasSubstr("nowhere.toml"));
+  const Caught name = InputErrorOf([&] { BuiltinStrategy("annealing"); });
+  EXPECT_EQ(name.source, "strategy");
+  EXPECT_THAT(name.message, HasSubstr("bihs"));
+  const Caught both = ParseError(Strategy(kGoodSchedule, kGoodStage,
+                                          "partitions = \"builtin\"\n[[partition]]\n"
+                                          "name = \"x\"\nparameters = []\n"));
+  EXPECT_THAT(both.where, HasSubstr("key partitions"));
+}
+
+TEST(EstimateBadArg, KinematicOrderIsChecked) {
+  // The lower leg before its thigh: the knee would be estimated before the hip.
+  const StrategyConfig c = ParseStrategy(
+      Strategy(kGoodSchedule,
+               "particles = 10\nschedule = \"s\"\nsequences = [[\"lower_torso + upper_torso + "
+               "head + upper_arm_left + lower_arm_left + upper_arm_right + lower_arm_right\", "
+               "\"lower_leg_left\", \"upper_leg_left\", \"upper_leg_right\", "
+               "\"lower_leg_right\"]]"),
+      "order.toml", {});
+  const Caught e =
+      InputErrorOf([&] { HierarchicalEstimator(c, body::ParameterSet::Tracking(), 25.0); });
+  EXPECT_EQ(e.source, "order.toml");
+  EXPECT_THAT(e.where, HasSubstr("key stage[0].sequences[0][1]"));
+  EXPECT_THAT(e.message, HasSubstr("kinematic predecessor OSL."));
+}
+
+TEST(EstimateBadArg, PartitionedStrategiesMustCoverTheSet) {
+  // The raw set names its spine axes per part: the shipped partitions leave them out.
+  const Caught e = InputErrorOf([&] { MakeEstimator("ps", body::ParameterSet::Raw(), 25.0); });
+  EXPECT_EQ(e.source, "builtin:partitions.toml");
+  EXPECT_THAT(e.message, HasSubstr("ULW."));
+  // A strategy that never estimates the head.
+  const StrategyConfig c = ParseStrategy(
+      Strategy(kGoodSchedule, "particles = 10\nschedule = \"s\"\nsequences = [[\"lower_torso\"]]"),
+      "partial.toml", {});
+  const Caught p =
+      InputErrorOf([&] { HierarchicalEstimator(c, body::ParameterSet::Tracking(), 25.0); });
+  EXPECT_THAT(p.message, HasSubstr("HS.qt"));
+  // SIR and APF work on any set.
+  EXPECT_NO_THROW(MakeEstimator("sir", body::ParameterSet::Raw(), 25.0));
+}
+
+}  // namespace
+}  // namespace umbra::estimate

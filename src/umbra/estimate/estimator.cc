@@ -1,0 +1,428 @@
+#include "umbra/estimate/estimator.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "umbra/body/skeleton.h"
+#include "umbra/estimate/random.h"
+#include "umbra/estimate/weights.h"
+#include "umbra/util/error.h"
+
+namespace umbra::estimate {
+namespace {
+
+// Layers of an adaptive step (Eq. 4.41), at least 1.
+int AdaptiveLayers(int d) { return std::max(1, static_cast<int>(std::floor(2.0 * std::sqrt(d)))); }
+
+// Initial particle count of an adaptive step (Eq. 4.40, at least min_particles).
+int AdaptiveParticles(const Schedule& s, int d, int branches) {
+  return std::max(s.min_particles, static_cast<int>(std::ceil(s.particles_per_dof * d / branches)));
+}
+
+// Evaluations of one step; for adaptive sets the most it can make: no early stop, and Eq. 4.46
+// with N'_m at its cap N.
+std::int64_t StepEvaluations(const PlanStep& step) {
+  const Schedule& s = step.schedule;
+  if (!s.adaptive) return static_cast<std::int64_t>(step.particles) * s.layers;
+  const int m = AdaptiveLayers(static_cast<int>(step.active.size()));
+  const double alpha = std::pow(s.r, 1.0 / m);  // Eq. 4.42
+  std::int64_t total = step.particles;
+  for (int k = 1; k < m; ++k)
+    total +=
+        std::max(s.min_particles,
+                 static_cast<int>(std::lround(0.5 * (std::pow(alpha, k) + 1.0) * step.particles)));
+  return total;
+}
+
+// Entry k of a per-layer list of a step with m layers: the list's own entry, or (adaptive, where
+// m is computed) the list read as a piecewise linear function of the progress k / (m - 1).
+double LayerValue(const std::vector<double>& list, bool adaptive, int k, int m) {
+  UMBRA_CHECK(!list.empty(), "empty per-layer list");
+  if (!adaptive) return list[k];
+  if (list.size() == 1 || m == 1) return list.back();
+  const double pos = static_cast<double>(k) / (m - 1) * (list.size() - 1);
+  const int i = std::min(static_cast<int>(pos), static_cast<int>(list.size()) - 2);
+  return list[i] + (pos - i) * (list[i + 1] - list[i]);
+}
+
+StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
+  if (o.budget > 0) c.budget = o.budget;
+  if (o.estimate) c.estimate = *o.estimate;
+  for (auto& [name, s] : c.schedules) {
+    if (o.diffusion) s.diffusion = *o.diffusion;
+    if (o.adaptive && !s.adaptive) {
+      s.adaptive = true;
+      s.alpha.clear();
+      s.layers = 0;
+    }
+  }
+  return c;
+}
+
+// True when parameter p must be estimated before q: p moves a strict kinematic ancestor of a
+// part that q moves, and the two share no part (4.5.2: predecessors first).
+bool MustPrecede(const body::ParameterSet& set, int p, int q) {
+  const std::vector<int>& pp = set.MovedParts(p);
+  const std::vector<int>& qp = set.MovedParts(q);
+  for (int a : pp)
+    for (int b : qp)
+      if (a == b) return false;
+  for (int a : pp)
+    for (int b : qp)
+      if (body::IsDescendantOrSelf(b, a)) return true;
+  return false;
+}
+
+std::string ParamList(const body::ParameterSet& set, const std::vector<int>& params) {
+  std::string out;
+  for (int i : params) out += (out.empty() ? "" : ", ") + set.parameter(i).name;
+  return out;
+}
+
+}  // namespace
+
+struct HierarchicalEstimator::Run {
+  const Evaluator& evaluator;
+  int frame;
+  std::uint64_t seed;
+  tbb::enumerable_thread_specific<std::unique_ptr<Evaluator::Scratch>> scratch;
+  FrameResult result;
+  double survival_sum = 0;
+};
+
+HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
+                                             const body::ParameterSet& set, double fps,
+                                             const EstimatorOptions& options)
+    : config_(ApplyOptions(config, options)),
+      motion_(set, fps, config_.cap_deg, config_.translation_cap_mm),
+      table_(config_.partitions, set, config_.partitions_source) {
+  name_ = config_.strategy.empty() ? config_.source : config_.strategy;
+  const int n_params = set.size();
+  std::vector<int> all(n_params);
+  for (int i = 0; i < n_params; ++i) all[i] = i;
+
+  // Partition names covered by each stage ("*" covers all).
+  const int n_stages = static_cast<int>(config_.stages.size());
+  std::vector<std::set<std::string>> covers(n_stages);
+  for (int s = 0; s < n_stages; ++s)
+    for (const StepDef& step : config_.stages[s].sequences[0])
+      for (const std::string& p : step.partitions) {
+        if (p == "*")
+          for (const Partition& part : table_.partitions()) covers[s].insert(part.name);
+        else
+          covers[s].insert(p);
+      }
+
+  std::vector<bool> estimated(n_params, false);
+  for (int s = 0; s < n_stages; ++s) {
+    const StageDef& sd = config_.stages[s];
+    // Parts finished before this stage: partitions estimated earlier and never again (4.4.2:
+    // the partial model holds the parts estimated so far).
+    body::PartMask finished;
+    for (const Partition& part : table_.partitions()) {
+      bool before = false, later = false;
+      for (int t = 0; t < n_stages; ++t)
+        if (covers[t].count(part.name)) (t < s ? before : later) = true;
+      if (before && !later) finished |= part.parts;
+    }
+    const int branches = static_cast<int>(sd.sequences.size());
+    PlanStage stage;
+    stage.name = sd.name;
+    for (int q = 0; q < branches; ++q) {
+      std::vector<PlanStep> seq;
+      std::vector<int> seq_step_index;  // config index of each kept step
+      body::PartMask drawn = finished;
+      for (int j = 0; j < static_cast<int>(sd.sequences[q].size()); ++j) {
+        const StepDef& def = sd.sequences[q][j];
+        PlanStep step;
+        for (size_t k = 0; k < def.partitions.size(); ++k)
+          step.label += (k ? " + " : "") + def.partitions[k];
+        if (def.partitions.size() == 1 && def.partitions[0] == "*") {
+          step.params = all;
+          drawn.set();
+        } else {
+          for (const std::string& name : def.partitions) {
+            const Partition* part = table_.Find(name);
+            UMBRA_CHECK(part != nullptr, "partition validated by ParseStrategy");
+            step.params.insert(step.params.end(), part->params.begin(), part->params.end());
+            drawn |= part->parts;
+          }
+          std::sort(step.params.begin(), step.params.end());
+        }
+        step.draw = drawn;
+        for (int i : step.params)
+          if (motion_.sigma()[i] > 0) step.active.push_back(i);
+        if (step.active.empty()) continue;  // nothing to estimate in this set
+        step.schedule = config_.schedules.at(def.schedule.empty() ? sd.schedule : def.schedule);
+        if (step.schedule.adaptive)
+          step.particles =
+              AdaptiveParticles(step.schedule, static_cast<int>(step.active.size()), branches);
+        else
+          step.particles = def.particles > 0
+                               ? def.particles
+                               : std::max(1, static_cast<int>(std::lround(
+                                                 static_cast<double>(sd.particles) / branches)));
+        for (int i : step.params) estimated[i] = true;
+        seq.push_back(std::move(step));
+        seq_step_index.push_back(j);
+      }
+      // Kinematic precedence within the sequence (4.5.2).
+      for (size_t a = 0; a < seq.size(); ++a)
+        for (size_t b = a + 1; b < seq.size(); ++b)
+          for (int q_param : seq[a].params)
+            for (int p_param : seq[b].params) {
+              if (!MustPrecede(set, p_param, q_param)) continue;
+              const std::string key = "key stage[" + std::to_string(s) + "].sequences[" +
+                                      std::to_string(q) + "][" + std::to_string(seq_step_index[a]) +
+                                      "]";
+              throw InputError(config_.source, key,
+                               "'" + seq[a].label + "' estimates " + set.parameter(q_param).name +
+                                   " before its kinematic predecessor " +
+                                   set.parameter(p_param).name + " ('" + seq[b].label + "')");
+            }
+      if (!seq.empty()) stage.sequences.push_back(std::move(seq));
+    }
+    if (!stage.sequences.empty()) plan_.push_back(std::move(stage));
+  }
+
+  std::vector<int> missing;
+  for (int i = 0; i < n_params; ++i)
+    if (!estimated[i] && motion_.sigma()[i] > 0) missing.push_back(i);
+  if (!missing.empty())
+    throw InputError(config_.partitions_source, "key partition",
+                     "parameters " + ParamList(set, missing) + " of set '" +
+                         std::string(set.name()) + "' are estimated by no step of strategy '" +
+                         name_ + "'; add them to a partition the strategy uses");
+  UMBRA_CHECK(!plan_.empty(), "a strategy with no steps");
+
+  if (config_.budget > 0) {
+    // Scale every particle count by one factor so that a frame costs about `budget`
+    // evaluations; a few fixed-point rounds absorb rounding and the minimum counts.
+    std::vector<int> base;
+    for (const PlanStage& stage : plan_)
+      for (const auto& seq : stage.sequences)
+        for (const PlanStep& step : seq) base.push_back(step.particles);
+    double factor = static_cast<double>(config_.budget) / NominalEvaluations();
+    for (int round = 0; round < 8; ++round) {
+      size_t i = 0;
+      for (PlanStage& stage : plan_)
+        for (auto& seq : stage.sequences)
+          for (PlanStep& step : seq) {
+            const int floor = step.schedule.adaptive ? step.schedule.min_particles : 1;
+            step.particles = std::max(floor, static_cast<int>(std::lround(base[i++] * factor)));
+          }
+      factor *= static_cast<double>(config_.budget) / NominalEvaluations();
+    }
+  }
+}
+
+std::int64_t HierarchicalEstimator::NominalEvaluations() const {
+  std::int64_t total = 0;
+  for (const PlanStage& stage : plan_)
+    for (const auto& seq : stage.sequences)
+      for (const PlanStep& step : seq) total += StepEvaluations(step);
+  return total;
+}
+
+void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
+  UMBRA_CHECK(pose.size() == set().size(), "initial pose does not match the parameter set");
+  Eigen::VectorXd p = pose;
+  set().Clamp(p);
+  particles_ = ParticleSet::Uniform(p, 1);
+}
+
+void HierarchicalEstimator::SetParticles(ParticleSet particles) {
+  UMBRA_CHECK(!particles.empty() && particles.dim() == set().size(),
+              "particle set does not match the parameter set");
+  UMBRA_CHECK(std::abs(particles.weights().sum() - 1.0) < 1e-6, "weights must sum to 1");
+  particles_ = std::move(particles);
+}
+
+ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, const PlanStep& step,
+                                           int stage, int sequence, int step_index) const {
+  const Schedule& s = step.schedule;
+  const int dim = set().size();
+  const int d = static_cast<int>(step.active.size());
+  const std::vector<int>& params = step.active;
+  const int m = s.adaptive ? AdaptiveLayers(d) : s.layers;
+  const double alpha_std = s.adaptive ? std::pow(s.r, 1.0 / m) : 1.0;  // Eq. 4.42
+  const Eigen::VectorXd& sigma = motion_.sigma();
+
+  ParticleSet prev = input;
+  int n = step.particles;
+  double plain_variance = 1.0;  // cumulative variance factor of plain diffusion
+  Eigen::VectorXd inv_sigma(d);
+  for (int a = 0; a < d; ++a) inv_sigma[a] = 1.0 / sigma[params[a]];
+  // The previous layer's covariance in units of the motion sigma (the z-scores of 4.5.3), and
+  // its eigendecomposition (Eq. 4.35; symmetric, so the eigenvectors are the SVD's).
+  Eigen::MatrixXd z_cov;
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> z_eig;
+  double spread = 0;  // mean square root eigenvalue (Eq. 4.45)
+  auto analyse = [&] {
+    z_cov = inv_sigma.asDiagonal() *
+            prev.Covariance(prev.Mean(motion_.wraps()), params, motion_.wraps()) *
+            inv_sigma.asDiagonal();
+    z_eig.compute(z_cov);
+    spread = z_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().mean();
+  };
+  for (int k = 0; k < m; ++k) {
+    // Diffusion of this layer (Alg. 4.4 line 6): delta ~ N(0, alpha_k * Sigma). Non-adaptive:
+    // alpha_k is the schedule's variance ratio to the previous layer. Adaptive (Eq. 4.42): the
+    // diffusion std is alpha^k times the motion model's, VSD / CSD only give it its shape.
+    const double ratio = s.adaptive ? (k == 0 ? 1.0 : alpha_std * alpha_std) : s.alpha[k];
+    plain_variance *= ratio;
+    Diffusion mode = k == 0 ? Diffusion::kPlain : s.diffusion;
+    Eigen::VectorXd sd(d);   // per-parameter std (plain, variance)
+    Eigen::MatrixXd factor;  // delta = factor * z (covariance, Eq. 4.36-4.37)
+    if (mode != Diffusion::kPlain) {
+      if (!s.adaptive) analyse();  // adaptive sets analysed after the previous layer
+      if (!(spread > 1e-12)) mode = Diffusion::kPlain;  // a collapsed set: fall back
+    }
+    if (mode == Diffusion::kPlain) {
+      for (int a = 0; a < d; ++a) sd[a] = std::sqrt(plain_variance) * sigma[params[a]];
+    } else if (mode == Diffusion::kVariance) {
+      Eigen::VectorXd z_sd = z_cov.diagonal().cwiseMax(0.0).cwiseSqrt();  // VSD
+      const double scale = s.adaptive ? std::sqrt(plain_variance) / z_sd.mean() : std::sqrt(ratio);
+      for (int a = 0; a < d; ++a) sd[a] = scale * z_sd[a] * sigma[params[a]];
+    } else {
+      const double scale = s.adaptive ? std::sqrt(plain_variance) / spread : std::sqrt(ratio);
+      factor = (scale * sigma(params).array()).matrix().asDiagonal() * z_eig.eigenvectors() *
+               z_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();  // Eq. 4.35-4.36
+    }
+
+    const std::uint64_t key =
+        HashKey({run.seed, static_cast<std::uint64_t>(run.frame), static_cast<std::uint64_t>(stage),
+                 static_cast<std::uint64_t>(sequence), static_cast<std::uint64_t>(step_index),
+                 static_cast<std::uint64_t>(k)});
+    KeyedRng resample_rng(HashKey({key, ~0ULL}));
+    const std::vector<int> parent = SystematicResample(prev.weights(), n, resample_rng.Uniform());
+
+    ParticleSet next;
+    next.Resize(dim, n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& r) {
+      std::unique_ptr<Evaluator::Scratch>& scratch = run.scratch.local();
+      if (!scratch) scratch = run.evaluator.NewScratch();
+      Eigen::VectorXd x(dim), z(d);
+      for (int i = r.begin(); i != r.end(); ++i) {
+        x = prev.states().col(parent[i]);
+        KeyedRng rng(HashKey({key, static_cast<std::uint64_t>(i)}));
+        for (int a = 0; a < d; ++a) z[a] = rng.Normal();
+        if (mode == Diffusion::kCovariance) {
+          const Eigen::VectorXd delta = factor * z;  // Eq. 4.36-4.37
+          for (int a = 0; a < d; ++a) x[params[a]] += delta[a];
+        } else {
+          for (int a = 0; a < d; ++a) x[params[a]] += sd[a] * z[a];
+        }
+        set().Clamp(x);
+        next.states().col(i) = x;
+        next.errors()[i] = run.evaluator.Error(x, step.draw, *scratch);
+      }
+    });
+
+    // Update with the annealed weight function (Alg. 4.4 line 7; Eq. 4.27, 4.29/4.30).
+    Eigen::VectorXd w = ErrorWeights(next.errors());
+    WeightFunction f = WeightFunction::AB(s.a, s.b);
+    if (s.weight == WeightFunction::Kind::kPower)
+      f = WeightFunction::Power(!s.survival.empty()
+                                    ? BetaForSurvival(w, LayerValue(s.survival, s.adaptive, k, m))
+                                    : LayerValue(s.beta, s.adaptive, k, m));
+    f.Apply(w);
+    NormalizeSum(w);
+    next.weights() = w;
+
+    LayerStats st;
+    st.stage = stage;
+    st.sequence = sequence;
+    st.step = step_index;
+    st.layer = k;
+    st.particles = n;
+    st.beta = f.kind == WeightFunction::Kind::kPower ? f.beta : 0.0;
+    st.survival = SurvivalDiagnostic(w) / n;
+    st.min_error = next.errors().minCoeff();
+    st.max_error = next.errors().maxCoeff();
+    prev = std::move(next);
+    run.result.evaluations += n;
+    run.survival_sum += st.survival;
+    ++run.result.layers;
+
+    if (s.adaptive) {
+      // Eq. 4.45: the z-scored covariance's mean sqrt eigenvalue measures the remaining spread
+      // in units of the motion model's sigma; stop when it falls below r.
+      analyse();
+      st.spread = spread;
+      run.result.layer_stats.push_back(st);
+      if (spread < s.r) break;
+      const double n_m = std::pow(alpha_std, k + 1) * step.particles;  // Eq. 4.43
+      const double n_eig = std::min(spread, 1.0) * step.particles;     // Eq. 4.45
+      n = std::max(s.min_particles, static_cast<int>(std::lround(0.5 * (n_m + n_eig))));
+    } else {
+      run.result.layer_stats.push_back(st);
+    }
+  }
+  return prev;
+}
+
+FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, std::uint64_t seed) {
+  UMBRA_CHECK(!particles_.empty(), "Step() before Initialize() or SetParticles()");
+  const auto t0 = std::chrono::steady_clock::now();
+  Run run{evaluator, frame, seed, {}, {}, 0.0};
+  ParticleSet current = particles_;
+  for (int s = 0; s < static_cast<int>(plan_.size()); ++s) {
+    const PlanStage& stage = plan_[s];
+    const int branches = static_cast<int>(stage.sequences.size());
+    ParticleSet merged;
+    for (int q = 0; q < branches; ++q) {
+      ParticleSet set = current;
+      for (int j = 0; j < static_cast<int>(stage.sequences[q].size()); ++j)
+        set = RunStep(run, set, stage.sequences[q][j], s, q, j);
+      merged.Append(set);
+    }
+    if (branches > 1) {
+      // Union of the branches and one re-weighting of the whole set (Fig. 4.13): every branch
+      // ends with the same partial model, so their errors compare directly (Eq. 4.27).
+      Eigen::VectorXd w = ErrorWeights(merged.errors());
+      config_.merge_weights.Apply(w);
+      NormalizeSum(w);
+      merged.weights() = w;
+    }
+    current = std::move(merged);
+  }
+  particles_ = std::move(current);
+
+  FrameResult& r = run.result;
+  const int best = particles_.BestIndex();
+  r.best = particles_.states().col(best);
+  r.best_error = particles_.errors()[best];
+  r.estimate = config_.estimate == StrategyConfig::Estimate::kBest
+                   ? r.best
+                   : particles_.Mean(motion_.wraps());
+  set().Clamp(r.estimate);
+  r.survival_mean = r.layers > 0 ? run.survival_sum / r.layers : 0.0;
+  r.survival_last = particles_.Survival() / particles_.size();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return std::move(run.result);
+}
+
+std::unique_ptr<Estimator> MakeEstimator(const StrategyConfig& config,
+                                         const body::ParameterSet& set, double fps,
+                                         const EstimatorOptions& options) {
+  return std::make_unique<HierarchicalEstimator>(config, set, fps, options);
+}
+
+std::unique_ptr<Estimator> MakeEstimator(std::string_view strategy, const body::ParameterSet& set,
+                                         double fps, const EstimatorOptions& options) {
+  const bool is_file = strategy.find('/') != std::string_view::npos ||
+                       (strategy.size() > 5 && strategy.substr(strategy.size() - 5) == ".toml");
+  const StrategyConfig config =
+      is_file ? LoadStrategy(std::filesystem::path(strategy)) : BuiltinStrategy(strategy);
+  return MakeEstimator(config, set, fps, options);
+}
+
+}  // namespace umbra::estimate

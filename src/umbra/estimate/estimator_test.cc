@@ -1,0 +1,536 @@
+// The estimators on a synthetic 41-d.o.f. problem with a known optimum: the error is the sum of
+// joint distances to a hidden true pose (JointDistanceEvaluator), the start is the truth moved
+// by one frame of the motion model, and the score is the mean error over the 15 evaluation
+// joints.
+#include "umbra/estimate/estimator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+#include <tbb/task_arena.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <mutex>
+
+#include "umbra/body/body_model.h"
+#include "umbra/body/skeleton.h"
+#include "umbra/estimate/random.h"
+#include "umbra/estimate/synthetic_evaluator.h"
+
+namespace umbra::estimate {
+namespace {
+
+using ::testing::Each;
+using ::testing::Lt;
+
+const body::BodyModel& Model() {
+  static const body::BodyModel m;
+  return m;
+}
+
+// A plausible pose: every angle drawn within 30 % of its half range around 0 (clamped into the
+// limits; spine q around 0.5), root rotations within +-0.3 rad, the pelvis at (0, 0, 950) mm.
+Eigen::VectorXd TruePose(const body::ParameterSet& set, std::uint64_t seed) {
+  KeyedRng rng(seed);
+  Eigen::VectorXd x = set.NullPose({0, 0, 950});
+  for (int i = 0; i < set.size(); ++i) {
+    const body::Parameter& p = set.parameter(i);
+    if (p.kind == body::Parameter::Kind::kTranslation) continue;
+    if (p.part == body::kBEC) {
+      x[i] = (rng.Uniform() - 0.5) * 0.6;
+      continue;
+    }
+    const double centre =
+        p.kind == body::Parameter::Kind::kSpine ? 0.5 : std::clamp(0.0, p.min, p.max);
+    x[i] = std::clamp(centre + (rng.Uniform() - 0.5) * 0.3 * (p.max - p.min), p.min, p.max);
+  }
+  return x;
+}
+
+// The truth moved by one frame of the motion model (k sigma per parameter).
+Eigen::VectorXd Perturbed(const body::ParameterSet& set, const Eigen::VectorXd& truth, double k,
+                          std::uint64_t seed) {
+  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
+  KeyedRng rng(seed);
+  Eigen::VectorXd x = truth;
+  for (int i = 0; i < set.size(); ++i) x[i] += k * sigma[i] * rng.Normal();
+  set.Clamp(x);
+  return x;
+}
+
+struct Outcome {
+  double start_error = 0;  // mean joint error of the start pose (mm)
+  double mean_error = 0;   // of the last frame's estimate
+  double max_error = 0;
+  std::int64_t evaluations = 0;  // over all frames
+  double seconds = 0;
+  FrameResult last;
+};
+
+// Tracks a static truth for `frames` frames from a perturbed start.
+Outcome Track(std::string_view strategy, const EstimatorOptions& options, int frames,
+              std::uint64_t seed, const body::ParameterSet& set = body::ParameterSet::Tracking()) {
+  const Eigen::VectorXd truth = TruePose(set, 1000 + seed);
+  const Eigen::VectorXd start = Perturbed(set, truth, 1.0, 2000 + seed);
+  auto est = MakeEstimator(strategy, set, 25.0, options);
+  est->Initialize(start);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  Outcome o;
+  o.start_error = MeanJointError(Model(), set, start, truth);
+  for (int f = 0; f < frames; ++f) {
+    o.last = est->Step(eval, f, seed);
+    o.evaluations += o.last.evaluations;
+    o.seconds += o.last.seconds;
+  }
+  EXPECT_EQ(eval.calls(), o.evaluations);
+  o.mean_error = MeanJointError(Model(), set, o.last.estimate, truth);
+  o.max_error = MaxJointError(Model(), set, o.last.estimate, truth);
+  return o;
+}
+
+// Mean over seeds of the one-frame error at 10^4 evaluations.
+double OneFrameError(std::string_view strategy, int seeds = 3, int budget = 10000) {
+  EstimatorOptions o;
+  o.budget = budget;
+  double sum = 0;
+  for (int seed = 0; seed < seeds; ++seed) {
+    const Outcome r = Track(strategy, o, 1, seed);
+    EXPECT_LT(r.mean_error, r.start_error) << strategy << " seed " << seed;
+    EXPECT_NEAR(r.evaluations, budget, 0.01 * budget) << strategy;
+    sum += r.mean_error;
+  }
+  return sum / seeds;
+}
+
+TEST(Estimators, SyntheticProblemStartsFarFromTheTruth) {
+  // One frame of motion (1 sigma on all 41 parameters) moves the joints by about 10 cm.
+  for (int seed = 0; seed < 3; ++seed) {
+    const body::ParameterSet& set = body::ParameterSet::Tracking();
+    const Eigen::VectorXd truth = TruePose(set, 1000 + seed);
+    EXPECT_GT(MeanJointError(Model(), set, Perturbed(set, truth, 1.0, 2000 + seed), truth), 70);
+  }
+}
+
+TEST(Estimators, ConvergeWithinOneFrameAtTenThousandEvaluations) {
+  const double bihs = OneFrameError("bihs");
+  const double ihs = OneFrameError("ihs");
+  const double apf = OneFrameError("apf_csd");
+  const double ps = OneFrameError("ps");
+  const double sir = OneFrameError("sir");
+  std::printf(
+      "mean joint error after one frame at 1e4 evaluations: BIHS %.1f, IHS %.1f, "
+      "APF-CSD %.1f, PS %.1f, SIR %.1f mm\n",
+      bihs, ihs, apf, ps, sir);
+  EXPECT_LT(bihs, 30);
+  EXPECT_LT(ihs, 30);
+  EXPECT_LT(apf, 30);
+  EXPECT_LT(ps, 45);
+  EXPECT_GT(sir, 50);  // SIR cannot sample 41 dimensions with 10^4 particles
+  EXPECT_LT(bihs, 0.5 * sir);
+}
+
+TEST(Estimators, BihsBeatsSirAtEqualEvaluations) {
+  EstimatorOptions o;
+  o.budget = 5000;
+  for (int seed = 10; seed < 13; ++seed) {
+    const Outcome bihs = Track("bihs", o, 2, seed);
+    const Outcome sir = Track("sir", o, 2, seed);
+    EXPECT_NEAR(bihs.evaluations, sir.evaluations, 0.01 * sir.evaluations);
+    EXPECT_LT(bihs.mean_error, sir.mean_error) << seed;
+    EXPECT_LT(bihs.max_error, sir.max_error) << seed;
+  }
+}
+
+TEST(Estimators, AllDiffusionModesImproveThePose) {
+  for (Diffusion d : {Diffusion::kPlain, Diffusion::kVariance, Diffusion::kCovariance}) {
+    EstimatorOptions o;
+    o.budget = 4000;
+    o.diffusion = d;
+    const Outcome r = Track("apf", o, 1, 3);
+    EXPECT_LT(r.mean_error, 0.7 * r.start_error) << DiffusionName(d);
+    EXPECT_EQ(r.last.layers, 10);
+  }
+}
+
+TEST(Estimators, AdaptiveSampleSetsSaveEvaluations) {
+  // 4.5.3: about as accurate with fewer evaluations (Fig. 4.26: ~2x).
+  double adaptive_error = 0, fixed_error = 0;
+  std::int64_t adaptive_evals = 0;
+  for (int seed = 0; seed < 3; ++seed) {
+    const Outcome a = Track("bihs_adaptive", {}, 1, seed);
+    adaptive_error += a.mean_error / 3;
+    adaptive_evals += a.evaluations;
+    EXPECT_LE(a.evaluations, HierarchicalEstimator(BuiltinStrategy("bihs_adaptive"),
+                                                   body::ParameterSet::Tracking(), 25.0)
+                                 .NominalEvaluations());
+    // The first stage is an APF over d = 39 active parameters: N = 20 d = 780 (Eq. 4.40).
+    EXPECT_EQ(a.last.layer_stats[0].particles, 780);
+    EXPECT_THAT(a.last.layer_stats[0].spread, testing::Gt(0.0));
+    for (const LayerStats& l : a.last.layer_stats) EXPECT_GE(l.particles, 20);
+    EstimatorOptions fixed;
+    fixed.budget = 10000;
+    fixed_error += Track("bihs", fixed, 1, seed).mean_error / 3;
+  }
+  // The option turns any strategy adaptive.
+  EstimatorOptions o;
+  o.adaptive = true;
+  const Outcome ihs = Track("ihs", o, 1, 0);
+  EXPECT_LT(ihs.mean_error, 0.5 * ihs.start_error);
+  EXPECT_LT(ihs.evaluations, 8000);
+  std::printf("BIHS adaptive: %.0f evaluations/frame, %.1f mm; BIHS at 1e4: %.1f mm\n",
+              adaptive_evals / 3.0, adaptive_error, fixed_error);
+  EXPECT_LT(adaptive_evals / 3.0, 8000);
+  EXPECT_LT(adaptive_error, 30);
+  EXPECT_LT(adaptive_error, fixed_error + 5);
+}
+
+TEST(Estimators, AdaptiveLayersAndParticlesFollowEq440To446) {
+  // One adaptive APF over the whole state with a quadratic error.
+  StrategyConfig c = ParseStrategy(R"(
+[schedule.a]
+adaptive = true
+beta = 8
+diffusion = "covariance"
+[[stage]]
+schedule = "a"
+sequences = [["*"]]
+)",
+                                   "adaptive.toml", {});
+  const body::ParameterSet& set = body::ParameterSet::Upright();  // 38 d.o.f., 36 active
+  HierarchicalEstimator est(c, set, 25.0);
+  const int d = static_cast<int>(est.plan()[0].sequences[0][0].active.size());
+  EXPECT_EQ(d, 36);                                              // SBL.rt and SBR.rt do not move
+  EXPECT_EQ(est.plan()[0].sequences[0][0].particles, 720);       // 20 d / bf
+  const int m = static_cast<int>(std::floor(2 * std::sqrt(d)));  // 12
+  const double alpha = std::pow(0.1, 1.0 / m);
+  std::int64_t nominal = 720;  // the most: Eq. 4.46 with N'_m = N, no early stop
+  for (int k = 1; k < m; ++k) nominal += std::lround(0.5 * (std::pow(alpha, k) + 1) * 720);
+  EXPECT_EQ(est.NominalEvaluations(), nominal);
+  const Eigen::VectorXd truth = TruePose(set, 5);
+  est.Initialize(Perturbed(set, truth, 1.0, 6));
+  QuadraticEvaluator eval(set, truth, set.InterFrameSigma(25.0).cwiseMax(1e-3));
+  const FrameResult r = est.Step(eval, 0, 1);
+  ASSERT_FALSE(r.layer_stats.empty());
+  EXPECT_LE(r.layers, m);
+  for (size_t k = 1; k < r.layer_stats.size(); ++k) {
+    // Eq. 4.46: the mean of Eq. 4.43 and Eq. 4.45 (capped at N), at least 20.
+    const double prev_spread = r.layer_stats[k - 1].spread;
+    const double n_m = std::pow(alpha, k) * 720, n_eig = std::min(prev_spread, 1.0) * 720;
+    EXPECT_EQ(r.layer_stats[k].particles,
+              std::max(20, static_cast<int>(std::lround(0.5 * (n_m + n_eig)))));
+    EXPECT_GE(prev_spread, 0.1);  // it would have stopped otherwise
+  }
+  if (r.layers < m) {
+    EXPECT_LT(r.layer_stats.back().spread, 0.1);
+  }
+}
+
+// Records how often each part mask is evaluated.
+class RecordingEvaluator : public Evaluator {
+ public:
+  explicit RecordingEvaluator(const Evaluator& inner) : inner_(inner) {}
+  std::unique_ptr<Scratch> NewScratch() const override { return inner_.NewScratch(); }
+  double Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
+               Scratch& s) const override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++counts_[parts.to_ulong()];
+    }
+    return inner_.Error(pose, parts, s);
+  }
+  std::map<unsigned long, int> counts() const { return counts_; }
+
+ private:
+  const Evaluator& inner_;
+  mutable std::mutex mutex_;
+  mutable std::map<unsigned long, int> counts_;
+};
+
+body::PartMask Mask(std::initializer_list<int> parts) {
+  body::PartMask m;
+  for (int p : parts) m.set(p);
+  return m;
+}
+
+TEST(Estimators, PartitionedSamplingDrawsThePartsEstimatedSoFar) {
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 1);
+  JointDistanceEvaluator inner(Model(), set, truth);
+  RecordingEvaluator eval(inner);
+  EstimatorOptions o;
+  o.budget = 1100;  // 100 particles per partition
+  auto est = MakeEstimator("ps", set, 25.0, o);
+  est->Initialize(truth);
+  est->Step(eval, 0, 1);
+  // The cumulative partial models of the 11 partitions in the order of ps.toml.
+  const std::vector<PartMask> parts = {
+      Mask({kBEC, kULW, kOLW}),
+      Mask({kUBW, kOBW, kUHW, kBRK, kSBL, kSBR}),
+      Mask({kOSL}),
+      Mask({kOSL, kUSL, kFUL, kFBL}),
+      Mask({kOSR}),
+      Mask({kOSR, kUSR, kFUR, kFBR}),
+      Mask({kOAL}),
+      Mask({kOAL, kUAL, kHAL, kFIL}),
+      Mask({kOAR}),
+      Mask({kOAR, kUAR, kHAR, kFIR}),
+      Mask({kOHW, kKO, kSEH}),
+  };
+  std::map<unsigned long, int> expected;
+  PartMask drawn;
+  for (const PartMask& p : parts) {
+    drawn |= p;
+    expected[drawn.to_ulong()] = 100;
+  }
+  EXPECT_TRUE(drawn.all());
+  EXPECT_EQ(eval.counts(), expected);
+}
+
+TEST(Estimators, BihsBranchesDrawTheTorsoAndTheirOwnParts) {
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 2);
+  JointDistanceEvaluator inner(Model(), set, truth);
+  RecordingEvaluator eval(inner);
+  EstimatorOptions o;
+  o.budget = 3000;
+  auto est = MakeEstimator("bihs", set, 25.0, o);
+  est->Initialize(truth);
+  const FrameResult r = est->Step(eval, 0, 1);
+  const PartMask torso = Mask({kBEC, kULW, kOLW, kUBW, kOBW, kUHW, kBRK, kSBL, kSBR});
+  const PartMask legs = Mask({kOSL, kUSL, kFUL, kFBL, kOSR, kUSR, kFUR, kFBR});
+  const PartMask arms_head =
+      Mask({kOAL, kUAL, kHAL, kFIL, kOAR, kUAR, kHAR, kFIR, kOHW, kKO, kSEH});
+  ASSERT_EQ((torso | legs | arms_head).count(), 28u);
+  std::int64_t full = 0, leg_stage = 0, arm_stage = 0;
+  for (const auto& [bits, n] : eval.counts()) {
+    const PartMask m(bits);
+    if (m.all()) {
+      full += n;  // step 1, and the last steps of step 3
+    } else if ((m & arms_head).none()) {
+      EXPECT_EQ(m & torso, torso);  // the legs are weighed on the estimated torso
+      EXPECT_TRUE((m & legs).any());
+      leg_stage += n;
+    } else {
+      EXPECT_EQ(m & (torso | legs), torso | legs);  // arms and head on torso and legs
+      arm_stage += n;
+    }
+  }
+  std::int64_t stage_evals[3] = {0, 0, 0};
+  for (const LayerStats& l : r.layer_stats) stage_evals[l.stage] += l.particles;
+  EXPECT_EQ(leg_stage, stage_evals[1]);
+  EXPECT_EQ(full + arm_stage, stage_evals[0] + stage_evals[2]);
+  EXPECT_GT(arm_stage, 0);
+  // The merged set keeps every branch's particles.
+  const auto& plan = static_cast<const HierarchicalEstimator&>(*est).plan();
+  int last = 0;
+  for (const auto& seq : plan[2].sequences) last += seq.back().particles;
+  EXPECT_EQ(est->particles().size(), last);
+}
+
+TEST(Estimators, ResultsDoNotDependOnTheThreadCount) {
+  for (std::string_view strategy : {"bihs", "bihs_adaptive", "apf_vsd"}) {
+    SCOPED_TRACE(strategy);
+    std::vector<FrameResult> results;
+    std::vector<Eigen::MatrixXd> particles;
+    for (int threads : {1, 2, 4}) {
+      tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
+      tbb::task_arena arena(threads);
+      arena.execute([&] {
+        const body::ParameterSet& set = body::ParameterSet::Tracking();
+        const Eigen::VectorXd truth = TruePose(set, 7);
+        EstimatorOptions o;
+        o.budget = 3000;
+        auto est = MakeEstimator(strategy, set, 25.0, o);
+        est->Initialize(Perturbed(set, truth, 1.0, 8));
+        JointDistanceEvaluator eval(Model(), set, truth);
+        est->Step(eval, 0, 99);
+        results.push_back(est->Step(eval, 1, 99));
+        particles.push_back(est->particles().states());
+      });
+    }
+    for (size_t i = 1; i < results.size(); ++i) {
+      EXPECT_EQ(results[i].estimate, results[0].estimate);  // bit-identical
+      EXPECT_EQ(results[i].best_error, results[0].best_error);
+      EXPECT_EQ(results[i].evaluations, results[0].evaluations);
+      EXPECT_EQ(particles[i], particles[0]);
+    }
+  }
+}
+
+TEST(Estimators, SeedAndFrameKeyTheRandomNumbers) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 3);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  EstimatorOptions o;
+  o.budget = 2000;
+  auto run = [&](int frame, std::uint64_t seed) {
+    auto est = MakeEstimator("apf", set, 25.0, o);
+    est->Initialize(Perturbed(set, truth, 1.0, 4));
+    return est->Step(eval, frame, seed).estimate;
+  };
+  EXPECT_EQ(run(0, 1), run(0, 1));
+  EXPECT_NE(run(0, 1), run(0, 2));
+  EXPECT_NE(run(0, 1), run(1, 1));
+}
+
+TEST(Estimators, BudgetSizesEveryStrategy) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  for (const std::string& name : BuiltinStrategyNames()) {
+    SCOPED_TRACE(name);
+    for (int budget : {2000, 10000}) {
+      if (name == "bihs_adaptive" && budget < 5000) continue;  // 20-particle floors add up
+      EstimatorOptions o;
+      o.budget = budget;
+      auto est = MakeEstimator(name, set, 25.0, o);
+      EXPECT_NEAR(est->NominalEvaluations(), budget, 0.03 * budget);
+    }
+  }
+  // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame.
+  auto bihs = MakeEstimator("bihs", set, 25.0);
+  EXPECT_NEAR(bihs->NominalEvaluations(), 10000, 500);
+  EXPECT_EQ(MakeEstimator("sir", set, 25.0)->NominalEvaluations(), 10000);
+}
+
+TEST(Estimators, LayerCountsFollowTheStrategy) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 4);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  EstimatorOptions o;
+  o.budget = 1100;
+  auto layers = [&](std::string_view name) {
+    auto est = MakeEstimator(name, set, 25.0, o);
+    est->Initialize(truth);
+    const FrameResult r = est->Step(eval, 0, 1);
+    EXPECT_EQ(r.layers, static_cast<int>(r.layer_stats.size()));
+    EXPECT_GT(r.survival_mean, 0);
+    EXPECT_LE(r.survival_mean, 1);
+    EXPECT_GT(r.survival_last, 0);
+    EXPECT_GE(r.seconds, 0);
+    return r.layers;
+  };
+  EXPECT_EQ(layers("sir"), 1);
+  EXPECT_EQ(layers("apf"), 10);
+  EXPECT_EQ(layers("ps"), 11);
+  EXPECT_EQ(layers("ihs"), 10 + 6 * 2);
+  // 10 + legs (8 + 8 + 8 + 8 + 8) + arms (10 + 10 + 10 + 10 + 10).
+  EXPECT_EQ(layers("bihs"), 10 + 40 + 50);
+}
+
+TEST(Estimators, KeepTheParticleSetAcrossFrames) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 5);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  EstimatorOptions o;
+  o.budget = 3000;
+  auto est = MakeEstimator("apf_csd", set, 25.0, o);
+  est->Initialize(Perturbed(set, truth, 1.0, 6));
+  const FrameResult first = est->Step(eval, 0, 1);
+  const ParticleSet after_first = est->particles();
+  EXPECT_EQ(after_first.size(), first.layer_stats.back().particles);
+  EXPECT_NEAR(after_first.weights().sum(), 1.0, 1e-12);
+  EXPECT_EQ(after_first.BestIndex(), after_first.BestIndex());
+  const FrameResult second = est->Step(eval, 1, 1);
+  EXPECT_LT(MeanJointError(Model(), set, second.estimate, truth),
+            MeanJointError(Model(), set, first.estimate, truth) + 5);
+  // SetParticles restores a set: the next step is then the same as before.
+  est->SetParticles(after_first);
+  EXPECT_EQ(est->Step(eval, 1, 1).estimate, second.estimate);
+  EXPECT_EQ(first.best, after_first.states().col(after_first.BestIndex()));
+}
+
+TEST(Estimators, WorkForEveryTrackingParameterSet) {
+  EstimatorOptions o;
+  o.budget = 4000;
+  for (const body::ParameterSet* set :
+       {&body::ParameterSet::Full(), &body::ParameterSet::Upright()}) {
+    SCOPED_TRACE(set->name());
+    const Outcome r = Track("bihs", o, 1, 21, *set);
+    EXPECT_LT(r.mean_error, 0.5 * r.start_error);
+    EXPECT_EQ(r.last.estimate.size(), set->size());
+    EXPECT_TRUE(set->WithinLimits(r.last.estimate));
+  }
+}
+
+TEST(Estimators, QuadraticProblemConvergesInParameterSpace) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0).cwiseMax(1e-3);
+  const Eigen::VectorXd truth = TruePose(set, 9);
+  QuadraticEvaluator eval(set, truth, sigma);
+  EstimatorOptions o;
+  o.budget = 5000;
+  for (std::string_view name : {"ihs", "bihs", "apf_csd"}) {
+    auto est = MakeEstimator(name, set, 25.0, o);
+    const Eigen::VectorXd start = Perturbed(set, truth, 1.0, 10);
+    est->Initialize(start);
+    const FrameResult r = est->Step(eval, 0, 3);
+    const double before = ((start - truth).array() / sigma.array()).matrix().norm();
+    const double after = ((r.estimate - truth).array() / sigma.array()).matrix().norm();
+    EXPECT_LT(after, (name == "apf_csd" ? 0.7 : 0.5) * before) << name;
+  }
+}
+
+// Not a test: prints the equal-budget comparison of README / the report. Run with
+//   umbra_estimate_test --gtest_also_run_disabled_tests --gtest_filter='*EqualBudget*'
+TEST(EstimatorExperiment, DISABLED_EqualBudget) {
+  const int budget = std::getenv("UMBRA_BUDGET") ? std::atoi(std::getenv("UMBRA_BUDGET")) : 10000;
+  for (std::string s : {"sir", "apf", "apf_vsd", "apf_csd", "ps", "ihs", "bihs", "bihs_adaptive"}) {
+    EstimatorOptions o;
+    if (s != "bihs_adaptive") o.budget = budget;
+    const int seeds = 8;
+    double start = 0, m1 = 0, m4 = 0, x1 = 0, x4 = 0, secs = 0;
+    std::int64_t ev = 0;
+    for (int seed = 0; seed < seeds; ++seed) {
+      const Outcome a = Track(s, o, 1, seed);
+      const Outcome b = Track(s, o, 4, seed);
+      start += a.start_error / seeds;
+      m1 += a.mean_error / seeds;
+      x1 += a.max_error / seeds;
+      m4 += b.mean_error / seeds;
+      x4 += b.max_error / seeds;
+      ev += b.evaluations;
+      secs += b.seconds;
+    }
+    std::printf(
+        "%-14s evals/frame %6.0f  start %5.1f | 1 frame: mean %5.1f max %5.1f | "
+        "4 frames: mean %5.1f max %5.1f  (%.1f ms/frame)\n",
+        s.c_str(), ev / (4.0 * seeds), start, m1, x1, m4, x4, 1000 * secs / (4 * seeds));
+  }
+}
+
+// Not a test: tracks a truth that random-walks with 0.5 sigma per frame for 12 frames and
+// prints the mean over frames 3..12 of the mean joint error (same filter as above).
+TEST(EstimatorExperiment, DISABLED_MovingTruth) {
+  const int budget = std::getenv("UMBRA_BUDGET") ? std::atoi(std::getenv("UMBRA_BUDGET")) : 10000;
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  for (std::string s : {"sir", "apf", "apf_vsd", "apf_csd", "ps", "ihs", "bihs", "bihs_adaptive"}) {
+    EstimatorOptions o;
+    if (s != "bihs_adaptive") o.budget = budget;
+    double err = 0, worst = 0;
+    std::int64_t evals = 0;
+    const int seeds = 4, frames = 12;
+    for (int seed = 0; seed < seeds; ++seed) {
+      Eigen::VectorXd truth = TruePose(set, 1000 + seed);
+      auto est = MakeEstimator(s, set, 25.0, o);
+      est->Initialize(Perturbed(set, truth, 1.0, 2000 + seed));
+      for (int f = 0; f < frames; ++f) {
+        if (f > 0) truth = Perturbed(set, truth, 0.5, 3000 + 100 * seed + f);
+        JointDistanceEvaluator eval(Model(), set, truth);
+        const FrameResult r = est->Step(eval, f, seed);
+        evals += r.evaluations;
+        if (f >= 2) {
+          err += MeanJointError(Model(), set, r.estimate, truth) / (seeds * (frames - 2));
+          worst = std::max(worst, MaxJointError(Model(), set, r.estimate, truth));
+        }
+      }
+    }
+    std::printf("%-14s evals/frame %6.0f  moving truth: mean %5.1f, worst joint %5.1f mm\n",
+                s.c_str(), evals / double(seeds * frames), err, worst);
+  }
+}
+
+}  // namespace
+}  // namespace umbra::estimate

@@ -1,0 +1,39 @@
+// The interface between the estimators and an observation model (thesis 4.3, 5.1, 5.2).
+//
+// An Evaluator scores one pose: the error of Eq. 4.26 (XOR pixel count), a colour-weighted
+// error (Eq. 5.4), a layered-environment error (Eq. 5.5-5.9), or a synthetic error in tests.
+// The estimators only compare errors of particles of one layer with each other (Eq. 4.27), so
+// any non-negative error whose minimum marks the best pose works; lower is better.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+
+#include "umbra/body/kinematics.h"
+
+namespace umbra::estimate {
+
+class Evaluator {
+ public:
+  virtual ~Evaluator() = default;
+
+  // Per-thread working memory (render buffers, pose caches). The estimators create one per
+  // worker thread and reuse it for every particle that thread evaluates during a frame step.
+  // Particles reach a thread in the order of their resampled parents (systematic resampling
+  // keeps parents sorted), so consecutive poses usually share most parts: a scratch that caches
+  // the last pose (e.g. body::PoseState, 3.3.3) recomputes only what changed.
+  struct Scratch {
+    virtual ~Scratch() = default;
+  };
+  virtual std::unique_ptr<Scratch> NewScratch() const = 0;
+
+  // The error of `pose` (a vector of the estimator's ParameterSet) for the body parts in
+  // `parts` only: partitioned sampling (4.4.2) draws a partial model of the parts estimated so
+  // far. Must be thread-safe for distinct Scratch objects and deterministic (the same inputs
+  // give the same error, whatever the scratch's history). May return +inf for an impossible
+  // pose; must not return NaN.
+  virtual double Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
+                       Scratch& scratch) const = 0;
+};
+
+}  // namespace umbra::estimate

@@ -1,0 +1,37 @@
+// The motion model of thesis 4.2: a static pose plus Gaussian white noise (Eq. 4.19),
+// x_t = x_{t-1} + delta, delta ~ N(0, Sigma) with Sigma = diag(sigma_j^2) from the biomechanical
+// inter-frame limits (3.3.2): sigma = vmax / fps, capped at 12.5 deg.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "umbra/body/pose.h"
+#include "umbra/estimate/random.h"
+
+namespace umbra::estimate {
+
+class MotionModel {
+ public:
+  // sigma from `set.InterFrameSigma(fps, cap_deg, translation_cap_mm)`. UMBRA_CHECKs fps > 0.
+  MotionModel(const body::ParameterSet& set, double fps, double cap_deg = 12.5,
+              double translation_cap_mm = 100.0);
+
+  const body::ParameterSet& set() const { return *set_; }
+  // Per-parameter standard deviations of Eq. 4.19 (mm, rad or spine q).
+  const Eigen::VectorXd& sigma() const { return sigma_; }
+  // Components that are angles on a circle (the root rotations, wrapped by Clamp).
+  const std::vector<bool>& wraps() const { return wraps_; }
+
+  // Adds scale * sigma_j * N(0, 1) to the components `params` of `pose` (the others stay), then
+  // clamps the whole pose into its limits (ParameterSet::Clamp).
+  void Diffuse(Eigen::VectorXd& pose, const std::vector<int>& params, double scale,
+               KeyedRng& rng) const;
+
+ private:
+  const body::ParameterSet* set_;
+  Eigen::VectorXd sigma_;
+  std::vector<bool> wraps_;
+};
+
+}  // namespace umbra::estimate

@@ -1,0 +1,128 @@
+// Sampling strategies as data: schedules (Alg. 4.4), partitions (4.4.2) and the stages that
+// combine them into SIR, APF, PS, IHS or BIHS (thesis 4.1.3, 4.4, 4.5).
+//
+// A strategy is a list of stages run in order. A stage holds one or more partitioning sequences
+// (BIHS branches, Fig. 4.13/4.14) that start from the stage's input set and split its particles;
+// their results are merged by union and one re-weighting (Eq. 4.27). A sequence is a list of
+// steps; a step is an APF (Alg. 4.4) over the union of some partitions ("*" = the whole state),
+// run with a named schedule. SIR is one step of one layer, APF one step of M layers, PS one
+// sequence of single-layer steps, IHS a sequence of APF steps, BIHS three stages.
+//
+// File format (TOML, see data/schedules/*.toml):
+//   strategy = "bihs"                # informational name
+//   partitions = "partitions.toml"   # relative to the file (or [[partition]] tables inline)
+//   estimate = "mean"                # "mean" (Eq. 4.18) or "best" (the MAP particle)
+//   budget = 10000                   # optional: scale particle counts to this many
+//                                    # evaluations per frame
+//   [motion]  cap_deg = 12.5, translation_cap_mm = 100.0          (4.2, 3.3.2)
+//   [weights] function = "power", beta = 8 | function = "ab", a = 16, b = 8   (merge weights)
+//   [schedule.NAME]
+//     layers = 10                    # M
+//     alpha = [1.0, 0.5, ...]        # per layer: ratio of the diffusion variance to the previous
+//                                    # layer's (the first layer's to the motion model's), or one
+//                                    # number for all layers (Alg. 4.4 line 6)
+//     beta = [...] | 8.0             # Eq. 4.29 exponent per layer (annealing scheme)
+//     survival = 0.33 | [...]        # instead of beta: choose each layer's beta so that the
+//                                    # survival rate D/N (Eq. 4.28) meets this target
+//     weight = "power" | "ab", a, b  # Eq. 4.29 or Eq. 4.30
+//     diffusion = "plain" | "variance" | "covariance"   (4.4.1.1, Eq. 4.33-4.37)
+//     adaptive = true, r = 0.1, particles_per_dof = 20, min_particles = 20   (4.5.3)
+//   [[stage]]
+//     name = "legs"
+//     particles = 400                # total over the stage's sequences
+//     schedule = "limb"              # default schedule of its steps
+//     sequences = [["a", "b + c"], [{ partitions = "a + b + c", schedule = "x", particles = 80 }]]
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "umbra/estimate/partitions.h"
+#include "umbra/estimate/weights.h"
+
+namespace umbra::estimate {
+
+enum class Diffusion {
+  kPlain,       // alpha-scaled motion model sigma (Alg. 4.4)
+  kVariance,    // per-parameter variance of the previous layer's set (VSD)
+  kCovariance,  // full covariance of the previous layer's set (CSD, Eq. 4.33-4.37)
+};
+std::string_view DiffusionName(Diffusion d);
+
+struct Schedule {
+  int layers = 1;                // M; computed per step when adaptive (Eq. 4.41)
+  std::vector<double> alpha;     // per layer, variance ratio to the previous layer
+  std::vector<double> beta;      // per layer, Eq. 4.29 (kPower without survival)
+  std::vector<double> survival;  // per layer D/N targets: survival-rate-driven annealing
+  WeightFunction::Kind weight = WeightFunction::Kind::kPower;
+  double a = 16.0, b = 8.0;  // Eq. 4.30
+  Diffusion diffusion = Diffusion::kPlain;
+  bool adaptive = false;            // adaptive sample sets (4.5.3)
+  double r = 0.1;                   // Eq. 4.42: aspired ratio of last to first diffusion std
+  double particles_per_dof = 20.0;  // Eq. 4.40: N = particles_per_dof * d / bf
+  int min_particles = 20;
+
+  bool operator==(const Schedule&) const = default;
+};
+
+struct StepDef {
+  std::vector<std::string> partitions;  // names, or the single entry "*"
+  std::string schedule;                 // empty: the stage's
+  int particles = 0;                    // per sequence; 0: the stage's share
+
+  bool operator==(const StepDef&) const = default;
+};
+
+struct StageDef {
+  std::string name;
+  int particles = 0;  // total over the sequences (ignored by adaptive schedules)
+  std::string schedule;
+  std::vector<std::vector<StepDef>> sequences;
+
+  bool operator==(const StageDef&) const = default;
+};
+
+struct StrategyConfig {
+  enum class Estimate { kMean, kBest };
+
+  std::string source;  // the file, or "builtin:NAME.toml"
+  std::string strategy;
+  std::string partitions_source;  // where the partitions came from
+  std::vector<PartitionDef> partitions;
+  double cap_deg = 12.5;
+  double translation_cap_mm = 100.0;
+  Estimate estimate = Estimate::kMean;
+  WeightFunction merge_weights;  // re-weighting after a branch merge
+  int budget = 0;                // evaluations per frame; 0: as configured
+  std::map<std::string, Schedule> schedules;
+  std::vector<StageDef> stages;
+};
+
+// Parses a strategy. `source` names the text in errors; relative `partitions` paths resolve
+// against `base_dir`, or against the built-in files when `base_dir` is empty. Validates
+// everything that does not depend on the parameter set and throws InputError(source, "key ...")
+// for a syntax error, an unknown key, a missing or mistyped value, a negative particle count,
+// a schedule whose per-layer lists do not match `layers`, an unknown schedule or partition, or
+// sequences of one stage that do not cover the same partitions.
+StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
+                             const std::filesystem::path& base_dir);
+// Reads and parses a file (InputError when it cannot be read).
+StrategyConfig LoadStrategy(const std::filesystem::path& file);
+// The built-in copy of data/schedules/NAME.toml ("sir", "apf", "ps", "ihs", "bihs", ...).
+// Throws InputError("strategy", ...) for an unknown name.
+StrategyConfig BuiltinStrategy(std::string_view name);
+std::vector<std::string> BuiltinStrategyNames();
+// The built-in text of a file of data/schedules ("bihs.toml", "partitions.toml"), or empty.
+std::string_view BuiltinScheduleFile(std::string_view filename);
+
+// Partition definitions from a partitions file (`[[partition]]` tables with `name`,
+// `parameters` and optional `parts`). Throws InputError(source, "key partition[i]...").
+std::vector<PartitionDef> ParsePartitions(std::string_view text, const std::string& source);
+
+// Serialises a strategy (with its partitions inline) so that ParseStrategy reads it back equal.
+std::string ToToml(const StrategyConfig& config);
+
+}  // namespace umbra::estimate

@@ -1,0 +1,195 @@
+// Strategy files: the shipped TOML, the built-in copies, parsing details and the round trip.
+#include "umbra/estimate/strategy.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "umbra/testing/shared_data.h"
+
+namespace umbra::estimate {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAre;
+using ::testing::IsSupersetOf;
+
+const std::vector<std::string> kShipped = {"apf", "apf_csd", "apf_vsd",       "bihs",
+                                           "ihs", "ps",      "bihs_adaptive", "sir"};
+
+fs::path ScheduleDir() { return testing::SourceDir() / "data" / "schedules"; }
+
+std::string Read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
+  EXPECT_EQ(a.strategy, b.strategy);
+  EXPECT_EQ(a.partitions, b.partitions);
+  EXPECT_EQ(a.cap_deg, b.cap_deg);
+  EXPECT_EQ(a.translation_cap_mm, b.translation_cap_mm);
+  EXPECT_EQ(a.estimate, b.estimate);
+  EXPECT_EQ(a.merge_weights, b.merge_weights);
+  EXPECT_EQ(a.budget, b.budget);
+  EXPECT_EQ(a.schedules, b.schedules);
+  EXPECT_EQ(a.stages, b.stages);
+}
+
+TEST(Strategy, BuiltinFilesAreTheShippedFiles) {
+  EXPECT_THAT(BuiltinStrategyNames(), IsSupersetOf(kShipped));
+  for (const char* f : {"partitions.toml", "bihs.toml", "sir.toml", "ps.toml"}) {
+    const fs::path p = ScheduleDir() / f;
+    UMBRA_REQUIRE_FILE(p);
+    EXPECT_EQ(BuiltinScheduleFile(f), Read(p)) << f;
+  }
+  for (const std::string& name : kShipped) {
+    const fs::path p = ScheduleDir() / (name + ".toml");
+    UMBRA_REQUIRE_FILE(p);
+    SCOPED_TRACE(name);
+    ExpectSame(LoadStrategy(p), BuiltinStrategy(name));
+    EXPECT_EQ(BuiltinStrategy(name).strategy, name);
+  }
+  EXPECT_TRUE(BuiltinScheduleFile("nothing.toml").empty());
+}
+
+TEST(Strategy, RoundTripThroughToml) {
+  for (const std::string& name : kShipped) {
+    SCOPED_TRACE(name);
+    const StrategyConfig c = BuiltinStrategy(name);
+    const std::string text = ToToml(c);
+    const StrategyConfig back = ParseStrategy(text, "dump of " + name, {});
+    ExpectSame(c, back);
+    auto body = [](const std::string& t) { return t.substr(t.find('\n')); };  // drop the header
+    EXPECT_EQ(body(ToToml(back)), body(text));
+  }
+}
+
+TEST(Strategy, BihsHasTheThreeStepsOfFig414) {
+  const StrategyConfig c = BuiltinStrategy("bihs");
+  ASSERT_EQ(c.stages.size(), 3u);
+  ASSERT_EQ(c.stages[0].sequences.size(), 1u);
+  EXPECT_THAT(c.stages[0].sequences[0][0].partitions, ElementsAre("*"));
+  EXPECT_EQ(c.schedules.at(c.stages[0].schedule).layers, 10);  // "BIHS with 10 layers"
+  for (int s : {1, 2}) {
+    ASSERT_EQ(c.stages[s].sequences.size(), 5u);
+    // Five distinct sequences: orders and partition sizes differ.
+    std::set<std::string> shapes;
+    for (const auto& seq : c.stages[s].sequences) {
+      std::string shape;
+      for (const StepDef& step : seq) {
+        for (const std::string& p : step.partitions) shape += p + "+";
+        shape += "|";
+      }
+      shapes.insert(shape);
+    }
+    EXPECT_EQ(shapes.size(), 5u);
+  }
+  // Step 2 holds the four leg partitions, step 3 the head and the four arm partitions.
+  std::set<std::string> legs, arms;
+  for (const StepDef& step : c.stages[1].sequences[0])
+    legs.insert(step.partitions.begin(), step.partitions.end());
+  for (const StepDef& step : c.stages[2].sequences[0])
+    arms.insert(step.partitions.begin(), step.partitions.end());
+  EXPECT_EQ(legs, (std::set<std::string>{"upper_leg_left", "lower_leg_left", "upper_leg_right",
+                                         "lower_leg_right"}));
+  EXPECT_EQ(arms, (std::set<std::string>{"head", "upper_arm_left", "lower_arm_left",
+                                         "upper_arm_right", "lower_arm_right"}));
+}
+
+TEST(Strategy, ParsesShorthandsAndDefaults) {
+  const StrategyConfig c = ParseStrategy(R"(
+strategy = "custom"
+estimate = "best"
+budget = 5000
+[motion]
+cap_deg = 10
+[weights]
+function = "ab"
+a = 16
+b = 8
+[schedule.a]
+layers = 3
+alpha = 0.5
+beta = 8
+[schedule.b]
+layers = 2
+survival = [0.5, 0.25]
+diffusion = "variance"
+[schedule.c]
+layers = 4
+weight = "ab"
+a = 16
+b = 8
+[schedule.d]
+adaptive = true
+survival = 0.3
+[[stage]]
+particles = 100
+schedule = "a"
+sequences = [["lower_torso + upper_torso", { partitions = ["head"], schedule = "b", particles = 7 }]]
+)",
+                                         "inline", {});
+  EXPECT_EQ(c.strategy, "custom");
+  EXPECT_EQ(c.estimate, StrategyConfig::Estimate::kBest);
+  EXPECT_EQ(c.budget, 5000);
+  EXPECT_EQ(c.cap_deg, 10.0);
+  EXPECT_EQ(c.merge_weights, WeightFunction::AB(16, 8));
+  EXPECT_EQ(c.partitions_source, "builtin:partitions.toml");
+  EXPECT_EQ(c.partitions.size(), 11u);
+  const Schedule& a = c.schedules.at("a");
+  EXPECT_THAT(a.alpha, ElementsAre(0.5, 0.5, 0.5));
+  EXPECT_THAT(a.beta, ElementsAre(8, 8, 8));
+  EXPECT_EQ(a.diffusion, Diffusion::kPlain);
+  const Schedule& b = c.schedules.at("b");
+  EXPECT_THAT(b.alpha, ElementsAre(1.0, 0.5));  // default: first layer with the motion model
+  EXPECT_THAT(b.survival, ElementsAre(0.5, 0.25));
+  EXPECT_TRUE(b.beta.empty());
+  EXPECT_EQ(b.diffusion, Diffusion::kVariance);
+  EXPECT_EQ(c.schedules.at("c").weight, WeightFunction::Kind::kAB);
+  const Schedule& d = c.schedules.at("d");
+  EXPECT_TRUE(d.adaptive);
+  EXPECT_EQ(d.r, 0.1);
+  EXPECT_EQ(d.min_particles, 20);
+  EXPECT_EQ(d.particles_per_dof, 20.0);
+  ASSERT_EQ(c.stages.size(), 1u);
+  const auto& seq = c.stages[0].sequences[0];
+  ASSERT_EQ(seq.size(), 2u);
+  EXPECT_THAT(seq[0].partitions, ElementsAre("lower_torso", "upper_torso"));
+  EXPECT_EQ(seq[0].schedule, "");
+  EXPECT_THAT(seq[1].partitions, ElementsAre("head"));
+  EXPECT_EQ(seq[1].schedule, "b");
+  EXPECT_EQ(seq[1].particles, 7);
+}
+
+TEST(Strategy, ReadsPartitionsRelativeToTheFile) {
+  const fs::path dir = testing::ScratchDir("estimate_strategy_rel");
+  std::ofstream(dir / "my_partitions.toml") << R"(
+[[partition]]
+name = "everything_but_legs"
+parameters = ["BEC.x", "BEC.y"]
+parts = ["BEC"]
+)";
+  std::ofstream(dir / "s.toml") << R"(
+partitions = "my_partitions.toml"
+[schedule.s]
+layers = 1
+[[stage]]
+particles = 10
+schedule = "s"
+sequences = [["everything_but_legs"]]
+)";
+  const StrategyConfig c = LoadStrategy(dir / "s.toml");
+  ASSERT_EQ(c.partitions.size(), 1u);
+  EXPECT_EQ(c.partitions[0].name, "everything_but_legs");
+  EXPECT_THAT(c.partitions[0].parts, ElementsAre("BEC"));
+  EXPECT_EQ(c.partitions_source, (dir / "my_partitions.toml").string());
+}
+
+}  // namespace
+}  // namespace umbra::estimate

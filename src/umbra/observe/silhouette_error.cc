@@ -1,0 +1,82 @@
+#include "umbra/observe/silhouette_error.h"
+
+#include "umbra/body/kinematics.h"
+#include "umbra/util/error.h"
+
+namespace umbra::observe {
+
+struct SilhouetteError::ThreadScratch : estimate::Evaluator::Scratch {
+  explicit ThreadScratch(const body::BodyModel& model) : state(model) {}
+  body::PoseState state;  // caches the last pose: consecutive particles share most parts
+  std::vector<render::PartSpanCache> caches;  // per camera: spans of unchanged parts
+  render::RenderScratch render;
+  image::RowSpans spans;
+};
+
+SilhouetteError::SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
+                                 const camera::Rig& rig)
+    : model_(&model), set_(&set), rig_(&rig), renderer_(*model.surface().layout) {
+  foreground_.resize(rig.size());
+}
+
+void SilhouetteError::SetFrame(const std::vector<image::Mask>& foreground,
+                               const std::vector<image::Mask>& blocked) {
+  if (foreground.size() != rig_->size())
+    throw InputError("observation", "",
+                     std::to_string(foreground.size()) + " foreground masks for " +
+                         std::to_string(rig_->size()) + " cameras");
+  if (!blocked.empty() && blocked.size() != rig_->size())
+    throw InputError("observation", "",
+                     std::to_string(blocked.size()) + " blocking masks for " +
+                         std::to_string(rig_->size()) + " cameras");
+  for (size_t c = 0; c < foreground.size(); ++c) {
+    const camera::Camera& cam = (*rig_)[c];
+    if (foreground[c].width() != cam.width() || foreground[c].height() != cam.height())
+      throw InputError("observation", "camera " + cam.name(),
+                       "foreground is " + std::to_string(foreground[c].width()) + "x" +
+                           std::to_string(foreground[c].height()) + ", the calibration " +
+                           std::to_string(cam.width()) + "x" + std::to_string(cam.height()));
+    if (blocked.empty())
+      foreground_[c].Build(foreground[c]);
+    else
+      foreground_[c].Build(foreground[c], blocked[c]);
+  }
+}
+
+std::unique_ptr<estimate::Evaluator::Scratch> SilhouetteError::NewScratch() const {
+  return std::make_unique<ThreadScratch>(*model_);
+}
+
+double SilhouetteError::Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
+                              Scratch& scratch) const {
+  auto& s = static_cast<ThreadScratch&>(scratch);
+  s.state.Update(set_->ToAngles(pose));
+  if (s.caches.size() != rig_->size()) s.caches.resize(rig_->size());
+  int64_t error = 0;
+  for (size_t c = 0; c < rig_->size(); ++c) {
+    renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans);
+    error += image::XorCountUnblocked(s.spans, foreground_[c]);  // Eq. 4.26
+  }
+  return static_cast<double>(error);
+}
+
+std::vector<int64_t> SilhouetteError::CameraErrors(const Eigen::VectorXd& pose) const {
+  ThreadScratch s(*model_);
+  s.state.Update(set_->ToAngles(pose));
+  std::vector<int64_t> errors;
+  for (size_t c = 0; c < rig_->size(); ++c) {
+    renderer_.Render((*rig_)[c], s.state.WorldVertices(), body::PartMask().set(), s.render,
+                     &s.spans);
+    errors.push_back(image::XorCountUnblocked(s.spans, foreground_[c]));
+  }
+  return errors;
+}
+
+image::RowSpans SilhouetteError::Render(const Eigen::VectorXd& pose, int c) const {
+  ThreadScratch s(*model_);
+  s.state.Update(set_->ToAngles(pose));
+  renderer_.Render((*rig_)[c], s.state.WorldVertices(), body::PartMask().set(), s.render, &s.spans);
+  return s.spans;
+}
+
+}  // namespace umbra::observe
