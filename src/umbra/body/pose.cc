@@ -155,7 +155,7 @@ const ParameterSet& ParameterSet::Upper() {
 }
 
 std::vector<std::string_view> ParameterSet::Names() {
-  return {"raw", "full", "tracking", "upright"};
+  return {"raw", "full", "tracking", "upright", "upper"};
 }
 
 const ParameterSet& ParameterSet::Get(std::string_view name, std::string_view option) {

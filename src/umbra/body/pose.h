@@ -50,7 +50,7 @@ struct Parameter {
 class ParameterSet {
  public:
   // The sets of this project: "raw" (65), "full" (51), "tracking" (41), "upright" (38), and
-  // "upper" (27 entries, 21 of them free: the upper-body experiments of 4.6.1.2 with the pelvis
+  // "upper" (26 entries, 21 of them free: the upper-body experiments of 4.6.1.2 with the pelvis
   // turning on the spot, the spine, shoulder blades, shoulders and elbows; the pelvis position
   // and tilt are entries with zero velocity, the legs stay straight).
   // Throws InputError naming `option` when the name is unknown.
