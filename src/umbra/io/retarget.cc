@@ -146,6 +146,46 @@ Eigen::Vector3d PelvisRotation(const Eigen::Vector3d& left_hip, const Eigen::Vec
 
 }  // namespace
 
+namespace {
+double LargestStep(const BvhMotion& bvh, int f) {
+  const auto a = BvhWorldPositions(bvh, f), b = BvhWorldPositions(bvh, f + 1);
+  double worst = 0;
+  for (size_t j = 0; j < a.size(); ++j) worst = std::max(worst, (a[j] - b[j]).norm());
+  return worst;
+}
+}  // namespace
+
+int LeadingRestPoseFrames(const BvhMotion& bvh) {
+  const int n = bvh.FrameCount();
+  if (n < 40) return 0;
+  // Size of the skeleton and its usual frame-to-frame motion, well after the start.
+  const auto p = BvhWorldPositions(bvh, n / 2);
+  Eigen::Vector3d lo = p[0], hi = p[0];
+  for (const auto& q : p) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  const double extent = (hi - lo).norm();
+  std::vector<double> steps;
+  for (int f = 20; f < 30; ++f) steps.push_back(LargestStep(bvh, f));
+  std::sort(steps.begin(), steps.end());
+  const double typical = steps[steps.size() / 2];
+  // The CMU conversions start with a T-pose and blend into the motion over a few frames: steps
+  // of several percent of the body per frame, ten times the motion that follows. No person
+  // moves like that; at most 24 frames are dropped.
+  int drop = 0;
+  while (drop < 24 && LargestStep(bvh, drop) > std::max(10.0 * typical, 0.01 * extent)) ++drop;
+  return drop == 0 ? 0 : drop + 1;  // the last jumping frame's successor starts the motion
+}
+
+bool HasLeadingRestPose(const BvhMotion& bvh) { return LeadingRestPoseFrames(bvh) > 0; }
+
+BvhMotion DropFirstFrames(const BvhMotion& bvh, int count) {
+  BvhMotion out = bvh;
+  out.frames = bvh.frames.bottomRows(bvh.FrameCount() - count);
+  return out;
+}
+
 double RetargetResult::MeanResidual() const {
   if (mean_residual_mm.empty()) return 0;
   double s = 0;
@@ -185,9 +225,12 @@ std::vector<JointCorrespondence> MatchJoints(const BvhMotion& bvh, const std::st
 RetargetResult Retarget(const BvhMotion& source_motion, const std::string& source,
                         const RetargetOptions& options) {
   UMBRA_CHECK(options.set != nullptr, "no parameter set");
-  const BvhMotion bvh = options.fps > 0 && std::abs(options.fps - source_motion.fps()) > 1e-9
-                            ? Resample(source_motion, options.fps)
-                            : source_motion;
+  const int rest_frames = options.drop_rest_pose ? LeadingRestPoseFrames(source_motion) : 0;
+  const BvhMotion trimmed =
+      rest_frames > 0 ? DropFirstFrames(source_motion, rest_frames) : source_motion;
+  const BvhMotion bvh = options.fps > 0 && std::abs(options.fps - trimmed.fps()) > 1e-9
+                            ? Resample(trimmed, options.fps)
+                            : trimmed;
   const int total = bvh.FrameCount();
   const int start = options.start;
   const int count = options.count < 0 ? total - start : options.count;

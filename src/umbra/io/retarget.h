@@ -25,6 +25,9 @@ struct RetargetOptions {
   int start = 0;
   int count = -1;
   int max_iterations = 100;
+  // Drops a first frame that is a rest pose (the T-pose many CMU conversions start with; see
+  // HasLeadingRestPose) before resampling.
+  bool drop_rest_pose = true;
   // Weight of the pull towards the previous frame's pose, in mm per radian (or per unit of q):
   // it keeps parameters the joint positions cannot observe (e.g. upper-arm torsion with a
   // straight elbow) from drifting, and costs ~1 mm for a 0.1 rad change.
@@ -54,6 +57,14 @@ struct RetargetResult {
 // conventions). Throws InputError naming `source` when fewer than the legs, arms and head
 // can be matched.
 std::vector<JointCorrespondence> MatchJoints(const BvhMotion& bvh, const std::string& source);
+
+// The number of leading frames that are a rest pose and its blend into the motion (the T-pose
+// many CMU conversions start with): frames whose step to the next exceeds ten times the usual
+// frame-to-frame motion and a percent of the body's size. 0 when the motion starts at once.
+int LeadingRestPoseFrames(const BvhMotion& bvh);
+bool HasLeadingRestPose(const BvhMotion& bvh);
+// The motion without its first `count` frames.
+BvhMotion DropFirstFrames(const BvhMotion& bvh, int count);
 
 // BVH world (y up, subject facing +z) to umbra world (x forward, y left, z up).
 Eigen::Matrix3d BvhToUmbraWorld();

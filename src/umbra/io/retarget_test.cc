@@ -42,6 +42,26 @@ TEST_P(RetargetCmu, WalkFitsWithSmallResidual) {
 INSTANTIATE_TEST_SUITE_P(Clips, RetargetCmu,
                          ::testing::Values("02_01_mb.bvh", "02_02.bvh", "16_01.bvh"));
 
+TEST(Retarget, DetectsTheLeadingTPoseOfCmuConversions) {
+  const auto daz = testing::SharedData("mocap/cmu/10_02.bvh");
+  const auto mb = testing::SharedData("mocap/cmu/02_01_mb.bvh");
+  UMBRA_REQUIRE_FILE(daz);
+  UMBRA_REQUIRE_FILE(mb);
+  const BvhMotion with_tpose = ReadBvh(daz);
+  EXPECT_TRUE(HasLeadingRestPose(with_tpose));
+  EXPECT_LE(LeadingRestPoseFrames(with_tpose), 12);
+  EXPECT_FALSE(HasLeadingRestPose(ReadBvh(mb)));
+  // Retargeted without it, no joint moves more than 150 mm between frames at 25 fps in the
+  // first second of the kick.
+  RetargetOptions options;
+  options.count = 25;
+  const RetargetResult r = Retarget(with_tpose, daz.string(), options);
+  const JointTrack joints = ComputeJointTrack(r.motion);
+  for (int f = 0; f + 1 < joints.num_frames(); ++f)
+    EXPECT_LT((joints.positions[f + 1] - joints.positions[f]).colwise().norm().maxCoeff(), 150.0)
+        << "frame " << f;
+}
+
 TEST(Retarget, RecoversUmbraOwnMotionExactly) {
   // A motion of umbra's own skeleton, exported to BVH and retargeted back: the correspondences
   // are exact, so the residual must vanish (up to the solver's tolerance).
