@@ -22,6 +22,9 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global);
 Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global);
 Runner AddExportCommands(CLI::App& app, GlobalOptions& global);
 Runner AddEvalCommand(CLI::App& app, GlobalOptions& global);
+Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global);
+Runner AddTrackCommand(CLI::App& app, GlobalOptions& global);
+Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global);
 
 // Prints a JSON document on stdout (one line per document, for scripts).
 void PrintJson(const nlohmann::json& j);

@@ -71,14 +71,19 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
         PrintJson(j);
         return 0;
       }
+      std::string sets;
+      for (auto name : body::ParameterSet::Names()) {
+        const auto& set = body::ParameterSet::Get(name);
+        if (!sets.empty()) sets += ", ";
+        sets += std::string(name) + " " + std::to_string(set.size());
+        if (set.FreeCount() != set.size() && name == "upper")
+          sets += " (" + std::to_string(set.FreeCount()) + " free)";
+      }
       std::cout << "umbra human model (RAMSIS-style, thesis chapter 3), shape '" << info_args->shape
                 << "'\n"
                 << "  body parts      " << body::kNumParts << " (+" << body::kNumEndPoints
                 << " end points)\n"
-                << "  parameter sets  raw " << body::ParameterSet::Raw().size() << ", full "
-                << body::ParameterSet::Full().size() << ", tracking "
-                << body::ParameterSet::Tracking().size() << ", upright "
-                << body::ParameterSet::Upright().size() << "\n"
+                << "  parameter sets  " << sets << "\n"
                 << "  stature         " << static_cast<int>(stature + 0.5) << " mm (null pose)\n"
                 << "  surface         " << layout.num_slices() << " slices, "
                 << layout.num_vertices() << " vertices, " << layout.num_triangles()

@@ -20,10 +20,10 @@ int main(int argc, char** argv) {
   // Each Add*Command registers its subcommands and returns a runner that returns -1 when none
   // of them was chosen.
   const std::vector<umbra::cli::Runner> runners = {
-      umbra::cli::AddModelCommands(app, global),
-      umbra::cli::AddImportBvhCommand(app, global),
-      umbra::cli::AddExportCommands(app, global),
-      umbra::cli::AddEvalCommand(app, global),
+      umbra::cli::AddModelCommands(app, global),     umbra::cli::AddImportBvhCommand(app, global),
+      umbra::cli::AddExportCommands(app, global),    umbra::cli::AddEvalCommand(app, global),
+      umbra::cli::AddSimulateCommand(app, global),   umbra::cli::AddTrackCommand(app, global),
+      umbra::cli::AddExperimentCommand(app, global),
   };
 
   try {

@@ -12,3 +12,11 @@ if(TARGET umbra_io_test)
   target_sources(umbra_io_test PRIVATE joint_track_test.cc motion_file_test.cc retarget_test.cc
     io_badarg_test.cc)
 endif()
+
+# --- capture directories (capture.toml, frame sources) ---
+target_sources(umbra_io PRIVATE capture.cc)
+target_link_libraries(umbra_io PUBLIC umbra::camera tomlplusplus::tomlplusplus)
+if(TARGET umbra_io_test)
+  target_sources(umbra_io_test PRIVATE capture_test.cc capture_badarg_test.cc)
+endif()
+# --- end capture ---

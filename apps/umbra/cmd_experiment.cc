@@ -1,0 +1,48 @@
+// umbra experiment --out DIR [--clips A.bvh,B.bvh] [--experiments cameras,upper,full,adaptive]
+#include <iostream>
+
+#include "cli.h"
+#include "umbra/experiment/experiment.h"
+#include "umbra/util/progress.h"
+
+namespace umbra::cli {
+
+Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
+  auto o = std::make_shared<experiment::ExperimentOptions>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "experiment",
+      "Reproduce the thesis's simulation experiments (4.6.1): camera count, sampling strategies "
+      "at equal budgets on upper-body and full-body motion, adaptive sample sets");
+  cmd->add_option("--out", *out, "Output folder (results.md, results.csv, plots/)")->required();
+  cmd->add_option("--clips", o->clips,
+                  "Full-body clips (BVH, motion file or builtin:NAME), comma separated")
+      ->delimiter(',')
+      ->default_val(std::vector<std::string>{"builtin:walk-circle"});
+  cmd->add_option("--upper-clip", o->upper_clip,
+                  "Clip whose upper-body motion drives the 21 d.o.f. experiment (default: first)");
+  cmd->add_option("--experiments", o->experiments, "Any of cameras, upper, full, adaptive")
+      ->delimiter(',')
+      ->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Frames per recording")->capture_default_str();
+  cmd->add_option("--budget", o->budget, "Particle evaluations per frame for every run")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)");
+  cmd->add_flag("--quiet,-q", global.quiet, "No progress output");
+
+  return [=, &global]() -> int {
+    if (!cmd->parsed()) return -1;
+    o->out = *out;
+    o->progress = [&](const std::string& run, int done, int total) {
+      if (!global.quiet)
+        std::fprintf(stderr, "[%d/%d] %s\n", done + (run != "done"), total, run.c_str());
+    };
+    const auto results = experiment::RunExperiments(*o);
+    if (!global.quiet) std::cout << experiment::ResultsTable(results);
+    if (!global.quiet) std::cout << "wrote " << *out << "/results.md, results.csv and plots/\n";
+    return 0;
+  };
+}
+
+}  // namespace umbra::cli

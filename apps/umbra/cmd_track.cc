@@ -1,0 +1,78 @@
+// umbra track CAPTURE --out DIR [--strategy bihs] [--set tracking] [--frames N] [--cameras a,b]
+#include <spdlog/spdlog.h>
+
+#include <csignal>
+#include <iostream>
+
+#include "cli.h"
+#include "umbra/io/capture.h"
+#include "umbra/track/tracker.h"
+#include "umbra/util/progress.h"
+
+namespace umbra::cli {
+
+Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
+  struct Args {
+    std::string capture, out;
+    track::TrackOptions options;
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand(
+      "track", "Track the person in a capture directory (analysis-by-synthesis, thesis ch. 4)");
+  cmd->add_option("CAPTURE", args->capture, "Capture folder (or its capture.toml)")->required();
+  cmd->add_option("--out", args->out, "Output folder")->required();
+  cmd->add_option("--strategy", args->options.strategy,
+                  "sir, apf, apf-vsd, apf-csd, ps, ihs, bihs, ... or a strategy .toml file")
+      ->capture_default_str();
+  cmd->add_option("--config", args->options.strategy,
+                  "Strategy file (TOML: schedules and partitions), same as --strategy FILE");
+  cmd->add_option("--set", args->options.set, "Parameter set: full, tracking, upright")
+      ->capture_default_str();
+  cmd->add_option("--start", args->options.start, "First frame number (default: the capture's)");
+  cmd->add_option("--frames", args->options.frames, "Number of frames (default: all)");
+  cmd->add_option("--cameras", args->options.cameras,
+                  "Cameras to use (e.g. to hold one out), by name")
+      ->delimiter(',');
+  cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--budget", args->options.budget,
+                  "Particle evaluations per frame (scales the strategy's particle counts)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--resume", args->options.resume,
+                "Continue an interrupted run from its last finished frame");
+  cmd->add_flag("--json", global.json, "Print a JSON summary");
+  cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
+
+  return [=, &global]() -> int {
+    if (!cmd->parsed()) return -1;
+    const io::Capture capture = io::ReadCapture(args->capture);
+    std::unique_ptr<ProgressBar> bar;
+    const auto summary =
+        track::Track(capture, args->out, args->options, [&](const track::FrameReport& r) {
+          if (!bar)
+            bar = std::make_unique<ProgressBar>("tracking", r.total, global.quiet || global.json);
+          bar->Update(r.done);
+        });
+    if (bar) bar->Finish();
+    if (global.json) {
+      nlohmann::json j;
+      j["frames"] = summary.frames;
+      j["resumed_frames"] = summary.resumed_frames;
+      j["seconds"] = summary.seconds;
+      j["evaluations"] = summary.evaluations;
+      j["out"] = summary.out.string();
+      PrintJson(j);
+    } else if (!global.quiet) {
+      const int tracked = summary.frames - summary.resumed_frames;
+      std::printf("tracked %d frames (%d resumed) in %.1f s, %.2f s per frame, %lld evaluations\n",
+                  summary.frames, summary.resumed_frames, summary.seconds,
+                  tracked > 0 ? summary.seconds / tracked : 0.0,
+                  static_cast<long long>(summary.evaluations));
+      std::printf("wrote %s/{motion.json,joints.csv,motion.bvh,stats.csv}\n", summary.out.c_str());
+    }
+    return 0;
+  };
+}
+
+}  // namespace umbra::cli

@@ -1,0 +1,2 @@
+umbra_add_module(experiment SOURCES experiment.cc
+  DEPS umbra::sim umbra::track umbra::eval ${OpenCV_LIBS})

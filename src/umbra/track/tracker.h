@@ -1,0 +1,59 @@
+// The tracking run: reads a capture frame by frame, estimates each frame's pose with a particle
+// filter against the silhouettes (thesis chapter 4), and writes the results as it goes, so a
+// long run never loses finished work and can be resumed.
+//
+// Output folder:
+//   motion.json   the estimated motion (motion_file.h), rewritten after every frame
+//   joints.csv    the 37 joint points per frame (joint_track.h), appended per frame
+//   stats.csv     frame,evaluations,seconds,survival,best_error,layers, appended per frame
+//   motion.bvh    the motion as BVH (written when the run ends)
+//   run.json      the settings of the run (a resume must use the same)
+//   checkpoint.bin  the particle set after the last finished frame (for --resume)
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "umbra/estimate/estimator.h"
+#include "umbra/io/capture.h"
+
+namespace umbra::track {
+
+struct TrackOptions {
+  std::string strategy = "bihs";     // built-in name or strategy file (estimate::MakeEstimator)
+  std::string set = "tracking";      // parameter set
+  std::vector<std::string> cameras;  // subset of the capture's cameras; empty = all
+  int start = -1;                    // first frame number; < 0: the capture's first
+  int frames = -1;                   // number of frames; < 0: to the end of the capture
+  int threads = 0;                   // worker threads; 0 = all cores
+  std::uint64_t seed = 1;
+  int budget = 0;  // > 0: evaluations per frame (EstimatorOptions::budget)
+  bool resume = false;
+};
+
+struct FrameReport {
+  int frame;
+  int done;   // frames finished in this run, including resumed ones
+  int total;  // frames of the run
+  estimate::FrameResult result;
+};
+
+struct TrackSummary {
+  int frames = 0;
+  int resumed_frames = 0;  // frames taken from an earlier run
+  double seconds = 0;
+  std::int64_t evaluations = 0;
+  std::filesystem::path out;
+};
+
+// Runs the tracking. Refuses, before any work starts, a capture that does not fit
+// (ValidateCapture), a colour capture (segmentation comes later: a clear InputError), and a
+// resume whose run.json differs from `options`. `progress` is called after every frame.
+TrackSummary Track(const io::Capture& capture, const std::filesystem::path& out,
+                   const TrackOptions& options,
+                   const std::function<void(const FrameReport&)>& progress = {});
+
+}  // namespace umbra::track

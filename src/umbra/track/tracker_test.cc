@@ -1,0 +1,147 @@
+#include "umbra/track/tracker.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "umbra/eval/joint_error.h"
+#include "umbra/io/joint_track.h"
+#include "umbra/io/motion_file.h"
+#include "umbra/sim/studio.h"
+#include "umbra/testing/shared_data.h"
+#include "umbra/util/error.h"
+
+namespace umbra::track {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A short clean recording of a builtin walk, made once for all tests.
+const fs::path& Recording() {
+  static const fs::path dir = [] {
+    const fs::path d = testing::ScratchDir("tracker_capture");
+    sim::StudioOptions o;
+    o.motion = "builtin:walk-circle";
+    o.rig = "thesis-low3";
+    o.frames = 6;
+    o.seed = 3;
+    o.realism = "clean";
+    o.background_frames = 0;
+    sim::Simulate(o, d);
+    return d;
+  }();
+  return dir;
+}
+
+TrackOptions Small() {
+  TrackOptions o;
+  o.strategy = "bihs";
+  o.budget = 1500;
+  o.seed = 7;
+  return o;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Tracker, WritesEveryOutputAndFollowsTheTruth) {
+  const io::Capture capture = io::ReadCapture(Recording());
+  const fs::path out = testing::ScratchDir("tracker_out");
+  const TrackSummary s = Track(capture, out, Small());
+  EXPECT_EQ(s.frames, 6);
+  for (const char* f : {"motion.json", "joints.csv", "motion.bvh", "stats.csv", "run.json"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const io::Motion m = io::ReadMotion(out / "motion.json");
+  EXPECT_EQ(m.num_frames(), 6);
+  // stats.csv: a header and one row per frame with the documented columns.
+  std::ifstream stats(out / "stats.csv");
+  std::string header;
+  std::getline(stats, header);
+  EXPECT_THAT(header, ::testing::StartsWith("frame,evaluations,seconds,survival,best_error"));
+  // Even a small budget keeps a slow walk within a few centimetres of the truth.
+  const auto e =
+      eval::CompareJointTracks(io::ReadJointTrack(capture.Resolve(capture.groundtruth.joints)),
+                               io::ReadJointTrack(out / "joints.csv"));
+  EXPECT_LT(e.mean_mm, 60.0);
+}
+
+TEST(Tracker, ResultDoesNotDependOnThreadCount) {
+  const io::Capture capture = io::ReadCapture(Recording());
+  TrackOptions one = Small(), two = Small();
+  one.threads = 1;
+  two.threads = 2;
+  one.frames = two.frames = 2;
+  const fs::path a = testing::ScratchDir("tracker_t1"), b = testing::ScratchDir("tracker_t2");
+  Track(capture, a, one);
+  Track(capture, b, two);
+  EXPECT_EQ(Slurp(a / "joints.csv"), Slurp(b / "joints.csv"));
+  EXPECT_EQ(Slurp(a / "motion.json"), Slurp(b / "motion.json"));
+}
+
+TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
+  const io::Capture capture = io::ReadCapture(Recording());
+  const fs::path whole = testing::ScratchDir("tracker_whole");
+  const fs::path parts = testing::ScratchDir("tracker_parts");
+  TrackOptions o = Small();
+  o.frames = 4;
+  Track(capture, whole, o);
+  // "Interrupted" after two frames: run two, then resume the four-frame run.
+  TrackOptions first = o;
+  first.frames = 2;
+  Track(capture, parts, first);
+  // The resume must refuse different settings...
+  TrackOptions resume = o;
+  resume.resume = true;
+  EXPECT_THROW(Track(capture, parts, resume), InputError);  // frames differ: 2 vs 4
+  // ...so the interruption is simulated on a run started with the same settings: rewrite its
+  // run.json as the four-frame run would have, then resume.
+  {
+    std::string settings = Slurp(parts / "run.json");
+    const auto pos = settings.find("\"frames\": 2");
+    ASSERT_NE(pos, std::string::npos);
+    settings.replace(pos, 11, "\"frames\": 4");
+    std::ofstream(parts / "run.json") << settings;
+  }
+  const TrackSummary s = Track(capture, parts, resume);
+  EXPECT_EQ(s.resumed_frames, 2);
+  EXPECT_EQ(Slurp(whole / "joints.csv"), Slurp(parts / "joints.csv"));
+  EXPECT_EQ(Slurp(whole / "motion.json"), Slurp(parts / "motion.json"));
+  EXPECT_EQ(Slurp(whole / "stats.csv").substr(0, 10), Slurp(parts / "stats.csv").substr(0, 10));
+}
+
+TEST(TrackerBadArg, UnknownCameraAndBadRange) {
+  const io::Capture capture = io::ReadCapture(Recording());
+  TrackOptions o = Small();
+  o.cameras = {"cam1", "nope"};
+  EXPECT_THAT([&] { Track(capture, testing::ScratchDir("tracker_bad1"), o); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("nope")));
+  o = Small();
+  o.start = 1000;
+  EXPECT_THAT([&] { Track(capture, testing::ScratchDir("tracker_bad2"), o); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("--start")));
+  o = Small();
+  o.strategy = "magic";
+  EXPECT_THROW(Track(capture, testing::ScratchDir("tracker_bad3"), o), InputError);
+}
+
+TEST(TrackerBadArg, MissingFrameIsRefusedBeforeWork) {
+  const fs::path copy = testing::ScratchDir("tracker_missing");
+  fs::copy(Recording(), copy, fs::copy_options::recursive);
+  const io::Capture original = io::ReadCapture(copy);
+  const std::string last =
+      io::FormatFramePath(original.cameras[1].images, original.first_frame + 5);
+  fs::remove(original.Resolve(last));
+  const io::Capture capture = io::ReadCapture(copy);
+  const fs::path out = testing::ScratchDir("tracker_missing_out");
+  EXPECT_THROW(Track(capture, out, Small()), InputError);
+  EXPECT_FALSE(fs::exists(out / "joints.csv"));  // nothing was started
+}
+
+}  // namespace
+}  // namespace umbra::track
