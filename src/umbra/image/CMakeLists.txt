@@ -2,10 +2,11 @@
 # hot-path shape error of rendered spans against a foreground index (Eq. 4.20-4.26).
 umbra_add_module(image
   SOURCES mask.cc row_spans.cc morphology.cc components.cc foreground_index.cc bit_mask.cc
+    background_model.cc
   DEPS umbra::util ${OpenCV_LIBS} Eigen3::Eigen)
 
 umbra_add_test(umbra_image_test
-  SOURCES mask_test.cc mask_badarg_test.cc
+  SOURCES mask_test.cc mask_badarg_test.cc background_model_test.cc
   DEPS umbra::image GTest::gmock)
 
 # Bit-packed rows count pixels with popcount; without -mpopcnt GCC calls a slow libgcc routine.

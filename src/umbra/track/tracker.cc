@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/image/background_model.h"
 #include "umbra/image/mask.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
@@ -128,17 +129,20 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   io::ValidateOptions validate;
   validate.cameras = options.cameras;
   io::ValidateCapture(capture, validate);
+  // The foreground source: binary images, silhouettes, or a background model per camera.
   io::CaptureStream stream;
+  bool segment = false;
   if (capture.realism == "clean") {
     stream = io::CaptureStream::kImages;  // the camera images are the silhouettes
   } else if (capture.realism == "real" && !capture.cameras.empty() &&
              !capture.cameras[0].silhouettes.empty()) {
     stream = io::CaptureStream::kSilhouettes;  // a real recording segmented elsewhere
+  } else if (capture.realism == "realistic" || capture.realism == "real") {
+    stream = io::CaptureStream::kImages;  // colour images: background segmentation
+    segment = true;
   } else {
     throw InputError(capture.Resolve("capture.toml").string(), "key realism",
-                     "'" + capture.realism +
-                         "' captures need background segmentation, which this version does "
-                         "not have yet; expected a clean capture or silhouettes per camera");
+                     "'" + capture.realism + "' is unknown; expected clean, realistic or real");
   }
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
   if (capture.subjects.empty() || !capture.subjects[0].shape)
@@ -160,6 +164,24 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   std::vector<int> camera_index;
   for (const auto& n : names) camera_index.push_back(capture.FindCamera(n));
   const camera::Rig rig = capture.rig.Subset(names, "--cameras");
+  std::vector<image::BackgroundModel> backgrounds;
+  if (segment) {
+    for (int c : camera_index) {
+      const io::CaptureCamera& cam = capture.cameras[c];
+      if (cam.background.empty() || cam.background_frames <= 0)
+        throw InputError(capture.Resolve("capture.toml").string(), "camera " + cam.name,
+                         "'" + capture.realism +
+                             "' colour capture without a background clip: expected background "
+                             "and background_frames (the empty scene) or silhouettes");
+    }
+    auto clips = io::OpenFrameSource(capture, io::CaptureStream::kBackground);
+    for (int c : camera_index) {
+      const io::CaptureCamera& cam = capture.cameras[c];
+      std::vector<cv::Mat> clip;
+      for (int f = 0; f < cam.background_frames; ++f) clip.push_back(clips->Read(f, c));
+      backgrounds.emplace_back().Train(clip, capture.Resolve(cam.background).string());
+    }
+  }
 
   const int start = options.start < 0 ? capture.first_frame : options.start;
   const int end_of_capture = capture.first_frame + capture.frame_count;
@@ -230,10 +252,13 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   body::PoseState state(model);
   for (int frame = next; frame < start + count; ++frame) {
     std::vector<image::Mask> masks;
-    for (size_t c = 0; c < camera_index.size(); ++c)
-      masks.push_back(
-          ToMask(source->Read(frame, camera_index[c]),
-                 capture.cameras[camera_index[c]].name + " frame " + std::to_string(frame)));
+    for (size_t c = 0; c < camera_index.size(); ++c) {
+      const std::string where =
+          capture.cameras[camera_index[c]].name + " frame " + std::to_string(frame);
+      const cv::Mat image = source->Read(frame, camera_index[c]);
+      masks.push_back(segment ? backgrounds[c].Segment(image, nullptr, where)
+                              : ToMask(image, where));
+    }
     evaluator.SetFrame(masks);
     const estimate::FrameResult r = estimator->Step(evaluator, frame, options.seed);
     motion.poses.push_back(r.estimate);
