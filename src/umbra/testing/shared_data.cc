@@ -1,5 +1,7 @@
 #include "umbra/testing/shared_data.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
 
 namespace umbra::testing {
@@ -19,7 +21,10 @@ std::filesystem::path SourceDir() {
 }
 
 std::filesystem::path ScratchDir(const std::string& name) {
-  auto dir = std::filesystem::temp_directory_path() / ("umbra_test_" + name);
+  // Per process: ctest runs test cases in parallel processes, and several cases of one program
+  // may share a name (e.g. a recording made once per process).
+  auto dir = std::filesystem::temp_directory_path() /
+             ("umbra_test_" + std::to_string(getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

@@ -14,7 +14,7 @@ std::filesystem::path SharedDir();
 std::filesystem::path SharedData(const std::string& relative);
 // The umbra source tree (for tests reading committed artefacts).
 std::filesystem::path SourceDir();
-// A fresh, empty scratch directory for one test.
+// A fresh, empty scratch directory, private to this test process.
 std::filesystem::path ScratchDir(const std::string& name);
 
 }  // namespace umbra::testing
