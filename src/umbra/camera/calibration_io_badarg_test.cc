@@ -22,16 +22,7 @@ using umbra::testing::SharedData;
 
 constexpr ImageSize kSize{644, 486};
 
-// The message of the InputError `f` throws ("" and a failure if it throws none).
-std::string InputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using umbra::testing::InputErrorOf;
 
 void WriteText(const fs::path& path, const std::string& text) { std::ofstream(path) << text; }
 

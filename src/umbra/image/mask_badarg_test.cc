@@ -12,6 +12,7 @@
 #include "umbra/image/mask.h"
 #include "umbra/image/morphology.h"
 #include "umbra/image/row_spans.h"
+#include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
 namespace umbra::image {
@@ -19,16 +20,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// The message of the InputError `f` throws ("" and a failure if it throws none).
-std::string InputErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no InputError thrown";
-  return "";
-}
+using umbra::testing::InputErrorOf;
 
 TEST(MaskBadArgTest, BinaryOpsRejectDifferentSizes) {
   const Mask a(384, 288), b(640, 480);

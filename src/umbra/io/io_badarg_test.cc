@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 
 #include "umbra/io/joint_track.h"
@@ -23,15 +24,7 @@ std::filesystem::path WriteText(const std::string& name, const std::string& text
   return path;
 }
 
-template <typename F>
-std::string ErrorOf(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no InputError";
-}
+std::string ErrorOf(const std::function<void()>& f) { return testing::InputErrorOf(f); }
 
 TEST(MotionFileBadArg, MissingFile) {
   EXPECT_THAT(ErrorOf([] { ReadMotion("/nonexistent/m.json"); }),

@@ -4,6 +4,8 @@
 
 #include <cstdlib>
 
+#include "umbra/util/error.h"
+
 namespace umbra::testing {
 
 std::filesystem::path SharedDir() {
@@ -28,6 +30,16 @@ std::filesystem::path ScratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+std::string InputErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no InputError thrown";
+  return "";
 }
 
 }  // namespace umbra::testing

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace umbra::testing {
@@ -16,6 +17,9 @@ std::filesystem::path SharedData(const std::string& relative);
 std::filesystem::path SourceDir();
 // A fresh, empty scratch directory, private to this test process.
 std::filesystem::path ScratchDir(const std::string& name);
+// The message of the umbra::InputError that `f` throws; "" and a test failure if it throws none
+// (for *_badarg_test.cc files).
+std::string InputErrorOf(const std::function<void()>& f);
 
 }  // namespace umbra::testing
 
