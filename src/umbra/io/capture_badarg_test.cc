@@ -196,7 +196,7 @@ TEST(CaptureBadArg, UnknownCameraInSubset) {
   EXPECT_THAT(ValidateError(dir, o), HasSubstr("named twice"));
   o.cameras = {"cam2"};
   fs::remove(dir / "images/cam1/000000.png");  // an unused camera is not checked
-  EXPECT_EQ(ValidateError(dir, o), "no InputError");
+  EXPECT_NO_THROW(ValidateCapture(ReadCapture(dir), o));
 }
 
 TEST(CaptureBadArg, NoInitialPose) {
@@ -209,7 +209,7 @@ TEST(CaptureBadArg, NoInitialPose) {
               AllOf(HasSubstr("subjects[0].initial_pose"), HasSubstr("missing")));
   ValidateOptions o;
   o.require_initial_pose = false;
-  EXPECT_EQ(ValidateError(dir, o), "no InputError");
+  EXPECT_NO_THROW(ValidateCapture(ReadCapture(dir), o));
   // No subject at all.
   const auto sub = t.find("[[subjects]]");
   std::ofstream(dir / "capture.toml", std::ios::binary) << t.substr(0, sub);
