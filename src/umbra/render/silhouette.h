@@ -29,10 +29,8 @@ struct RenderScratch {
   std::vector<float> xyz;    // world vertices of the drawn parts, packed
   std::vector<float> uv;     // their projections
   std::vector<float> depth;  // their camera depths
-  std::vector<Eigen::Vector2f> points;
-  std::vector<Point2> ring, lower, upper, poly;
-  std::vector<Eigen::Vector2f> hull;
-  std::vector<float> left, right;  // per row of one piece
+  std::vector<Point2> poly;                   // the hull of the current piece
+  std::vector<Eigen::Vector2f> points, hull;  // fallback hull (a ring seen edge-on)
 };
 
 // The spans of every part of the last pose rendered into one camera, keyed by the PoseState's
