@@ -26,9 +26,9 @@ struct Point2 {
 // Per-thread buffers of SilhouetteRenderer; reused across calls, so steady-state rendering
 // allocates nothing.
 struct RenderScratch {
-  std::vector<float> xyz;    // world vertices of the drawn parts, packed
-  std::vector<float> uv;     // their projections
-  std::vector<float> depth;  // their camera depths
+  std::vector<float> xyz;                     // world vertices of the drawn parts, packed
+  std::vector<float> uv;                      // their projections
+  std::vector<float> depth;                   // their camera depths
   std::vector<Point2> poly;                   // the hull of the current piece
   std::vector<Eigen::Vector2f> points, hull;  // fallback hull (a ring seen edge-on)
 };
