@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
@@ -23,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '1'};
+constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '2'};
 const char* kStatsHeader = "frame,evaluations,seconds,survival,best_error,layers";
 
 // Writes `bytes` to `path` through a temporary file and a rename, so a kill never leaves a
@@ -46,32 +47,43 @@ std::string ReadAll(const fs::path& path) {
   return ss.str();
 }
 
+// The particle set after the last finished frame and every estimate so far, bit for bit (the
+// motion file's degrees do not round-trip radians exactly, and a resumed run must equal an
+// uninterrupted one).
 struct Checkpoint {
   int frame = -1;
   estimate::ParticleSet particles;
+  std::vector<Eigen::VectorXd> poses;
 };
 
-std::string EncodeCheckpoint(int frame, const estimate::ParticleSet& p) {
+std::string EncodeCheckpoint(int frame, const estimate::ParticleSet& p,
+                             const std::vector<Eigen::VectorXd>& poses) {
   std::string out(kCheckpointMagic, 8);
   auto put = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
-  const int32_t header[3] = {frame, p.dim(), p.size()};
+  const int32_t header[4] = {frame, p.dim(), p.size(), static_cast<int32_t>(poses.size())};
   put(header, sizeof header);
   put(p.states().data(), sizeof(double) * p.states().size());
   put(p.weights().data(), sizeof(double) * p.weights().size());
   put(p.errors().data(), sizeof(double) * p.errors().size());
+  for (const auto& pose : poses) {
+    UMBRA_CHECK(pose.size() == p.dim(), "estimate and particle dimensions differ");
+    put(pose.data(), sizeof(double) * pose.size());
+  }
   return out;
 }
 
 Checkpoint DecodeCheckpoint(const fs::path& path) {
   const std::string bytes = ReadAll(path);
   Checkpoint c;
-  int32_t header[3];
+  int32_t header[4];
   if (bytes.size() < 8 + sizeof header || bytes.compare(0, 8, kCheckpointMagic, 8) != 0)
-    throw InputError(path.string(), "", "not an umbra checkpoint; cannot resume");
+    throw InputError(path.string(), "", "not an umbra checkpoint (version 2); cannot resume");
   std::memcpy(header, bytes.data() + 8, sizeof header);
-  const int dim = header[1], n = header[2];
-  const size_t need = 8 + sizeof header + sizeof(double) * (static_cast<size_t>(dim) * n + 2 * n);
-  if (dim <= 0 || n <= 0 || bytes.size() != need)
+  const int dim = header[1], n = header[2], frames = header[3];
+  const size_t need =
+      8 + sizeof header +
+      sizeof(double) * (static_cast<size_t>(dim) * n + 2 * n + static_cast<size_t>(dim) * frames);
+  if (dim <= 0 || n <= 0 || frames <= 0 || bytes.size() != need)
     throw InputError(path.string(), "", "truncated checkpoint; cannot resume");
   c.frame = header[0];
   c.particles.Resize(dim, n);
@@ -81,6 +93,11 @@ Checkpoint DecodeCheckpoint(const fs::path& path) {
   std::memcpy(c.particles.weights().data(), p, sizeof(double) * n);
   p += sizeof(double) * n;
   std::memcpy(c.particles.errors().data(), p, sizeof(double) * n);
+  p += sizeof(double) * n;
+  for (int f = 0; f < frames; ++f, p += sizeof(double) * dim) {
+    c.poses.emplace_back(dim);
+    std::memcpy(c.poses.back().data(), p, sizeof(double) * dim);
+  }
   return c;
 }
 
@@ -219,13 +236,12 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     const Checkpoint c = DecodeCheckpoint(out / "checkpoint.bin");
     if (c.particles.dim() != set.size())
       throw InputError((out / "checkpoint.bin").string(), "", "dimension does not match the set");
-    io::Motion done = io::ReadMotion(out / "motion.json");
     const int finished = c.frame - start + 1;
-    if (finished <= 0 || done.num_frames() < finished)
-      throw InputError((out / "motion.json").string(), "",
-                       "holds fewer frames than the checkpoint; cannot resume");
-    done.poses.resize(finished);
-    motion.poses = done.poses;
+    if (finished <= 0 || static_cast<int>(c.poses.size()) != finished)
+      throw InputError((out / "checkpoint.bin").string(), "",
+                       "does not hold the estimates of frames " + std::to_string(start) + ".." +
+                           std::to_string(c.frame) + "; cannot resume");
+    motion.poses = c.poses;
     TruncateCsv(out / "joints.csv", c.frame);
     TruncateCsv(out / "stats.csv", c.frame);
     estimator->SetParticles(c.particles);
@@ -276,7 +292,8 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     stats.flush();
     io::WriteMotion(out / "motion.json.tmp", motion);
     fs::rename(out / "motion.json.tmp", out / "motion.json");
-    WriteAtomically(out / "checkpoint.bin", EncodeCheckpoint(frame, estimator->particles()));
+    WriteAtomically(out / "checkpoint.bin",
+                    EncodeCheckpoint(frame, estimator->particles(), motion.poses));
 
     summary.seconds += r.seconds;
     summary.evaluations += r.evaluations;

@@ -112,6 +112,7 @@ TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(s.resumed_frames, 2);
   EXPECT_EQ(Slurp(whole / "joints.csv"), Slurp(parts / "joints.csv"));
   EXPECT_EQ(Slurp(whole / "motion.json"), Slurp(parts / "motion.json"));
+  EXPECT_EQ(Slurp(whole / "motion.bvh"), Slurp(parts / "motion.bvh"));
   EXPECT_EQ(Slurp(whole / "stats.csv").substr(0, 10), Slurp(parts / "stats.csv").substr(0, 10));
 }
 
