@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "umbra/util/error.h"
+#include "umbra/util/toml_file.h"
 
 namespace umbra::camera {
 namespace {
@@ -638,13 +639,7 @@ void WriteEasyMocap(const fs::path& intri_path, const fs::path& extri_path, cons
 Rig ReadPose2Sim(const fs::path& path) {
   const std::string src = path.string();
   RequireFile(path);
-  toml::table root;
-  try {
-    root = toml::parse_file(src);
-  } catch (const toml::parse_error& e) {
-    throw InputError(src, "line " + std::to_string(e.source().begin.line),
-                     "not valid TOML: " + std::string(e.description()));
-  }
+  const toml::table root = ParseTomlFile(src);
   // toml++ tables are sorted by key; the file's order is the rig's order.
   std::vector<std::pair<const toml::table*, std::string>> sections;
   for (auto&& [key, node] : root) {

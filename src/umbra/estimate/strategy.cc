@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "umbra/util/error.h"
+#include "umbra/util/toml_file.h"
 
 namespace umbra::estimate {
 
@@ -124,12 +125,7 @@ class Reader {
 };
 
 toml::table ParseText(std::string_view text, const std::string& source) {
-  try {
-    return toml::parse(text, source);
-  } catch (const toml::parse_error& e) {
-    throw InputError(source, "line " + std::to_string(e.source().begin.line),
-                     std::string(e.description()));
-  }
+  return ParseTomlText(text, source);
 }
 
 std::string ReadFile(const std::filesystem::path& file, const std::string& source,

@@ -19,6 +19,7 @@
 #include "umbra/camera/calibration_io.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/util/error.h"
+#include "umbra/util/toml_file.h"
 
 namespace umbra::io {
 namespace fs = std::filesystem;
@@ -527,13 +528,7 @@ Capture ReadCapture(const fs::path& path) {
                      fs::is_directory(path, ec)
                          ? "no capture.toml in this folder: not a capture directory"
                          : "no such capture file or folder");
-  toml::table root;
-  try {
-    root = toml::parse_file(src);
-  } catch (const toml::parse_error& e) {
-    throw InputError(src, "line " + std::to_string(e.source().begin.line),
-                     "not valid TOML: " + std::string(e.description()));
-  }
+  const toml::table root = ParseTomlFile(src);
   Capture c;
   c.root = file.parent_path().empty() ? fs::path(".") : file.parent_path();
   TableReader r(root, "", src);

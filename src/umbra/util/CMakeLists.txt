@@ -1,1 +1,1 @@
-umbra_add_module(util SOURCES error.cc progress.cc DEPS)
+umbra_add_module(util SOURCES error.cc progress.cc toml_file.cc DEPS tomlplusplus::tomlplusplus)
