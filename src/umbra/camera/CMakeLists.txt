@@ -13,3 +13,7 @@ umbra_add_test(umbra_camera_test
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(camera.cc PROPERTIES COMPILE_OPTIONS "-fvect-cost-model=dynamic")
 endif()
+
+# ProjectMany is on the hot path (every particle projects ~1000 vertices per camera); -O3 lets
+# GCC vectorise it.
+set_source_files_properties(camera.cc PROPERTIES COMPILE_OPTIONS "-O3")

@@ -14,3 +14,6 @@ umbra_add_test(umbra_image_test
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(bit_mask.cc PROPERTIES COMPILE_OPTIONS "-mpopcnt")
 endif()
+
+# RowSpans::Normalize and AddRowCrossings are on the hot path of every particle.
+set_source_files_properties(row_spans.cc PROPERTIES COMPILE_OPTIONS "-O3")

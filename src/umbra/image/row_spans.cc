@@ -19,6 +19,34 @@ void RowSpans::Reset(int width, int height) {
   Clear();
 }
 
+void RowSpans::AddRowCrossings(int y0, int n, const float* a, const float* b) {
+  UMBRA_CHECK(y0 >= 0 && y0 + n <= height_, "AddRowCrossings: rows outside the image");
+  if (n <= 0) return;
+  const size_t old = raw_.size();
+  raw_.resize(old + static_cast<size_t>(n));
+  Entry* out = raw_.data() + old;
+  int count = 0;
+  const float width = static_cast<float>(width_);
+  for (int i = 0; i < n; ++i) {
+    // Clamped to [-1, width] first, so that far-off crossings cannot overflow the conversion,
+    // and shifted by one so that truncation rounds down: pixel centres in [l, r] are
+    // [ceil(l), floor(r)], the half-open span [ceil(l + 1) - 1, floor(r + 1)).
+    const float l = std::clamp(std::min(a[i], b[i]), -1.0f, width) + 1.0f;
+    const float r = std::clamp(std::max(a[i], b[i]), -1.0f, width) + 1.0f;
+    const int lt = static_cast<int>(l);
+    const int x0 = std::max(lt + (l > static_cast<float>(lt)) - 1, 0);
+    const int x1 = std::min(static_cast<int>(r), width_);
+    out[count] = {y0 + i, {x0, x1}};
+    count += x0 < x1;
+  }
+  raw_.resize(old + static_cast<size_t>(count));
+  if (count > 0) {
+    ymin_ = std::min(ymin_, out[0].y);
+    ymax_ = std::max(ymax_, out[count - 1].y);
+    normalized_ = false;
+  }
+}
+
 void RowSpans::Normalize() {
   if (normalized_) return;
   // Counting sort of the raw spans by row into spans_.

@@ -10,8 +10,7 @@ namespace {
 
 constexpr float kNearMm = 10.0f;
 // Limits of a piece's structure (checked when the renderer is built).
-constexpr int kMaxRuns = 4;    // cap + two rings + cap
-constexpr int kMaxChain = 40;  // vertices on one side of a ring, plus one
+constexpr int kMaxRing = 64;  // vertices of a ring (checked when the renderer is built)
 
 // ceil and floor without a libm call (no SSE4.1 rounding at the baseline x86-64 target).
 inline int FastCeil(float x) {
@@ -47,8 +46,34 @@ void ConvexHull(std::vector<Eigen::Vector2f>& p, std::vector<Eigen::Vector2f>* h
   h.resize(k > 1 ? k - 1 : k);
 }
 
-void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out) {
-  const int n = static_cast<int>(hull.size());
+namespace {
+
+// The x where the chain from `top` to `bottom` (stepping by `step` through the n vertices of a
+// convex polygon) crosses each row y0 .. y1, into xs[0 .. y1 - y0].
+void ChainCrossings(const Point2* h, int n, int top, int bottom, int step, int y0, int y1,
+                    float* xs) {
+  int y = y0;
+  for (int i = top; y <= y1;) {
+    int j = i + step;
+    if (j >= n) j -= n;
+    if (j < 0) j += n;
+    // Edge i -> j holds the rows up to its lower end (the last edge: all remaining rows).
+    const int end = j == bottom ? y1 : std::min(y1, FastFloor(h[j].y));
+    if (end >= y) {
+      const float dy = h[j].y - h[i].y;
+      const float slope = dy > 0 ? (h[j].x - h[i].x) / dy : 0.0f;
+      const float x0 = h[i].x - h[i].y * slope;
+      for (; y <= end; ++y) xs[y - y0] = x0 + static_cast<float>(y) * slope;
+    }
+    if (j == bottom) break;
+    i = j;
+  }
+}
+
+}  // namespace
+
+void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
+                       image::RowSpans* out) {
   if (n < 3) return;
   int top = 0, bottom = 0;
   for (int i = 1; i < n; ++i) {
@@ -59,39 +84,17 @@ void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out) {
   const int y0 = std::max(0, FastCeil(hull[top].y));
   const int y1 = std::min(out->height() - 1, FastFloor(hull[bottom].y));
   if (y0 > y1) return;
-  // Two chains from top to bottom: one walking forwards through the vertex list, one backwards.
-  // Each keeps its current edge (a, b) with a.y <= y <= b.y.
-  struct Chain {
-    int a, b, step;
-    float slope;
-  };
-  auto slope = [&](int a, int b) {
-    const float dy = hull[b].y - hull[a].y;
-    return dy > 0 ? (hull[b].x - hull[a].x) / dy : 0.0f;
-  };
-  Chain c1{top, (top + 1) % n, 1, 0}, c2{top, (top + n - 1) % n, n - 1, 0};
-  c1.slope = slope(c1.a, c1.b);
-  c2.slope = slope(c2.a, c2.b);
-  auto advance = [&](Chain& c, float y) {
-    bool moved = false;
-    while ((hull[c.b].y < y || hull[c.b].y == hull[c.a].y) && c.b != bottom) {
-      c.a = c.b;
-      c.b += c.step;
-      if (c.b >= n) c.b -= n;
-      moved = true;
-    }
-    if (moved) c.slope = slope(c.a, c.b);
-  };
-  for (int y = y0; y <= y1; ++y) {
-    const float fy = static_cast<float>(y);
-    advance(c1, fy);
-    advance(c2, fy);
-    float l = hull[c1.a].x + (fy - hull[c1.a].y) * c1.slope;
-    float r = hull[c2.a].x + (fy - hull[c2.a].y) * c2.slope;
-    if (l > r) std::swap(l, r);
-    // Pixel centres x with l <= x <= r: [ceil(l), floor(r)], as a half-open span.
-    out->Add(y, FastCeil(l), FastFloor(r) + 1);
-  }
+  const int rows = y1 - y0 + 1;
+  if (static_cast<int>(crossings.size()) < 2 * rows) crossings.resize(2 * rows);
+  // The two chains from top to bottom, forwards and backwards through the vertex list.
+  ChainCrossings(hull, n, top, bottom, 1, y0, y1, crossings.data());
+  ChainCrossings(hull, n, top, bottom, -1, y0, y1, crossings.data() + rows);
+  out->AddRowCrossings(y0, rows, crossings.data(), crossings.data() + rows);
+}
+
+void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out) {
+  std::vector<float> crossings;
+  FillConvexPolygon(hull.data(), static_cast<int>(hull.size()), crossings, out);
 }
 
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
@@ -106,173 +109,271 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
   for (int part = 0; part < body::kNumParts; ++part) {
     const int first = layout.part_first_vertex(part);
     const int count = layout.part_num_vertices(part);
+    part_runs_[part].first = static_cast<int>(runs_.size());
     part_pieces_[part].first = static_cast<int>(pieces_.size());
-    if (count == 0) {
-      part_pieces_[part].second = part_pieces_[part].first;
-      continue;
-    }
-    // Slice boundaries within the part (vertices of a slice are contiguous). The part's first
-    // and last vertices are its cap vertices (surface.h: caps close the end rings).
-    std::vector<int> starts;
-    for (int v = first; v < first + count; ++v)
-      if (v == first || vertex_slice[v] != vertex_slice[v - 1]) starts.push_back(v);
-    starts.push_back(first + count);
-    const int slices = static_cast<int>(starts.size()) - 1;
-    const int bottom_cap = first, top_cap = first + count - 1;
-    auto add_slice_runs = [&](int s) {
-      int v0 = starts[s], v1 = starts[s + 1];
-      if (v0 == bottom_cap) {
-        runs_.push_back({v0, 1});
-        ++v0;
+    if (count > 0) {
+      // The part's vertices: bottom cap, the rings in slice order (a slice's ring vertices are
+      // contiguous), top cap (surface.h).
+      const int bottom_cap = first, top_cap = first + count - 1;
+      runs_.push_back({bottom_cap, 1});
+      for (int v = bottom_cap + 1; v < top_cap;) {
+        int end = v;
+        while (end < top_cap && vertex_slice[end] == vertex_slice[v]) ++end;
+        UMBRA_CHECK(end - v >= 3 && end - v < kMaxRing,
+                    "a surface ring has too few or many vertices");
+        runs_.push_back({v, end - v});
+        v = end;
       }
-      const bool top = v1 - 1 == top_cap;
-      if (top) --v1;
-      if (v1 > v0) runs_.push_back({v0, v1 - v0});
-      if (top) runs_.push_back({top_cap, 1});
-    };
-    auto add_piece = [&](int s0, int s1) {
-      Piece piece{part, starts[s0], starts[s1 + 1] - starts[s0], static_cast<int>(runs_.size()), 0};
-      for (int s = s0; s <= s1; ++s) add_slice_runs(s);
-      piece.num_runs = static_cast<int>(runs_.size()) - piece.first_run;
-      UMBRA_CHECK(piece.num_runs <= kMaxRuns, "a surface piece has more than 4 vertex runs");
-      for (int r = piece.first_run; r < piece.first_run + piece.num_runs; ++r)
-        UMBRA_CHECK(runs_[r].num_vertices < kMaxChain, "a surface ring is too large");
-      pieces_.push_back(piece);
-    };
-    if (slices == 1) add_piece(0, 0);
-    for (int s = 0; s + 1 < slices; ++s) add_piece(s, s + 1);
+      runs_.push_back({top_cap, 1});
+      // One piece per neighbouring pair of rings, as the mesh's bands connect them; the end
+      // pieces take in the caps too (a cap adds only a sliver, not worth a piece of its own).
+      const int first_ring = part_runs_[part].first + 1;
+      const int last_ring = static_cast<int>(runs_.size()) - 2;
+      for (int r = first_ring; r < last_ring; ++r)
+        pieces_.push_back(
+            {part, r, r + 1, r == first_ring ? r - 1 : -1, r + 1 == last_ring ? r + 2 : -1});
+    }
+    part_runs_[part].second = static_cast<int>(runs_.size());
     part_pieces_[part].second = static_cast<int>(pieces_.size());
   }
 }
 
-void SilhouetteRenderer::PieceHull(const Piece& piece, RenderScratch& scratch) const {
-  // The lower hull of a union of convex polygons is the lower hull of their lower chains (a
-  // supporting line of the union supports the polygon it touches), likewise the upper hull.
-  // Each ring contributes its two x-monotone chains, already sorted by x; the chains of a
-  // piece are merged on the fly while Andrew's monotone chain consumes them: no sorting, no
-  // intermediate buffers.
-  const float* uv = scratch.uv.data();
-  struct Chains {
-    Point2 lower[kMaxChain], upper[kMaxChain];
-    int num_lower = 0, num_upper = 0;
-  };
-  Chains chains[kMaxRuns];
-  int num_chains = 0;
-  bool monotone = true;
-  for (int r = piece.first_run; r < piece.first_run + piece.num_runs; ++r) {
-    const Run& run = runs_[r];
-    const int n = run.num_vertices;
-    const float* p = uv + 2 * run.first_vertex;
-    Chains& c = chains[num_chains++];
-    if (n < 3) {
-      for (int k = 0; k < n; ++k)
-        c.lower[c.num_lower++] = c.upper[c.num_upper++] = {p[2 * k], p[2 * k + 1]};
-      continue;
-    }
-    int imin = 0, imax = 0;
-    float area = 0;
-    for (int k = 0; k < n; ++k) {
-      if (p[2 * k] < p[2 * imin]) imin = k;
-      if (p[2 * k] > p[2 * imax]) imax = k;
-      const int q = k + 1 < n ? k + 1 : 0;
-      area += p[2 * k] * p[2 * q + 1] - p[2 * q] * p[2 * k + 1];
-    }
-    // Counter-clockwise (area > 0): forwards from the leftmost vertex runs along the lower side.
-    Point2* forward = area > 0 ? c.lower : c.upper;
-    Point2* backward = area > 0 ? c.upper : c.lower;
-    int nf = 0, nb = 0;
-    for (int k = imin;; k = k + 1 < n ? k + 1 : 0) {
-      forward[nf++] = {p[2 * k], p[2 * k + 1]};
-      if (k == imax) break;
-    }
-    for (int k = imin;; k = k > 0 ? k - 1 : n - 1) {
-      backward[nb++] = {p[2 * k], p[2 * k + 1]};
-      if (k == imax) break;
-    }
-    for (int k = 1; k < nf; ++k) monotone &= forward[k].x >= forward[k - 1].x;
-    for (int k = 1; k < nb; ++k) monotone &= backward[k].x >= backward[k - 1].x;
-    c.num_lower = area > 0 ? nf : nb;
-    c.num_upper = area > 0 ? nb : nf;
+namespace {
+
+// A projected run in counter-clockwise order (positive signed area): a convex polygon, or a
+// single point (a cap vertex).
+struct ProjectedRun {
+  const Point2* p;
+  int n;
+  bool ccw;
+  Point2 At(int k) const { return p[k]; }
+  int Next(int k) const {
+    if (ccw) return k + 1 == n ? 0 : k + 1;
+    return k == 0 ? n - 1 : k - 1;
   }
-  auto& h = scratch.poly;
-  if (!monotone) {  // a ring seen edge-on: fall back to the general hull
-    scratch.points.clear();
-    for (int i = 0; i < num_chains; ++i) {
-      for (int k = 0; k < chains[i].num_lower; ++k)
-        scratch.points.emplace_back(chains[i].lower[k].x, chains[i].lower[k].y);
-      for (int k = 0; k < chains[i].num_upper; ++k)
-        scratch.points.emplace_back(chains[i].upper[k].x, chains[i].upper[k].y);
-    }
-    ConvexHull(scratch.points, &scratch.hull);
-    h.clear();
-    for (const auto& q : scratch.hull) h.push_back({q.x(), q.y()});
-    return;
+  int Prev(int k) const {
+    if (ccw) return k == 0 ? n - 1 : k - 1;
+    return k + 1 == n ? 0 : k + 1;
   }
-  auto cross = [](const Point2& o, const Point2& a, const Point2& b) {
-    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-  };
-  int total = 0;
-  for (int i = 0; i < num_chains; ++i) total += chains[i].num_lower + chains[i].num_upper;
-  if (static_cast<int>(h.size()) < total + 2) h.resize(total + 2);
-  Point2* out = h.data();
+  // The vertices furthest along (nx, ny) and against it, and the range of the projections on
+  // the perpendicular (-ny, nx).
+  void Extremes(float nx, float ny, int& along, int& against, float& lo_perp,
+                float& hi_perp) const {
+    along = against = 0;
+    float hi = nx * p[0].x + ny * p[0].y, lo = hi;
+    lo_perp = hi_perp = nx * p[0].y - ny * p[0].x;
+    for (int k = 1; k < n; ++k) {
+      const float dot = nx * p[k].x + ny * p[k].y;
+      const float perp = nx * p[k].y - ny * p[k].x;
+      if (dot > hi) {
+        hi = dot;
+        along = k;
+      }
+      if (dot < lo) {
+        lo = dot;
+        against = k;
+      }
+      lo_perp = std::min(lo_perp, perp);
+      hi_perp = std::max(hi_perp, perp);
+    }
+  }
+};
+
+// Moves p on P and q on Q until P and Q both lie left of the line p -> q (a common outer
+// tangent, an edge of their hull). For convex P and Q it suffices to check each end's two
+// neighbours. Returns false when no such line was found (one inside the other, or a ring so
+// nearly edge-on that rounding made it non-convex).
+bool Bridge(const ProjectedRun& P, const ProjectedRun& Q, int& p, int& q) {
+  const int max_steps = 2 * (P.n + Q.n) + 4;
+  for (int step = 0; step < max_steps; ++step) {
+    const Point2 a = P.At(p), b = Q.At(q);
+    const float ex = b.x - a.x, ey = b.y - a.y;
+    auto outside = [&](const Point2& r) { return ex * (r.y - a.y) - ey * (r.x - a.x) < 0; };
+    if (P.n > 1) {
+      if (const int k = P.Next(p); outside(P.At(k))) {
+        p = k;
+        continue;
+      }
+      if (const int k = P.Prev(p); outside(P.At(k))) {
+        p = k;
+        continue;
+      }
+    }
+    if (Q.n > 1) {
+      if (const int k = Q.Next(q); outside(Q.At(k))) {
+        q = k;
+        continue;
+      }
+      if (const int k = Q.Prev(q); outside(Q.At(k))) {
+        q = k;
+        continue;
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
+// Whether Q's vertices strictly between q_out and q_in (counter-clockwise; the arc that the
+// bridges leave out) lie left of every edge of P's arc from p_in to p_out. Two convex polygons
+// that cross have four bridges, not two; then some left-out vertex pokes out of the other's arc.
+// As the edges of P's arc turn counter-clockwise, the vertex of Q furthest outside each moves
+// counter-clockwise too, so one pass over both arcs suffices.
+bool ArcCovers(const ProjectedRun& P, int p_in, int p_out, const ProjectedRun& Q, int q_out,
+               int q_in) {
+  if (P.n < 2 || Q.n < 2) return true;  // a point's hull with anything has two bridges
+  int j = q_out;
+  for (int i = p_in; i != p_out; i = P.Next(i)) {
+    const Point2 a = P.At(i), b = P.At(P.Next(i));
+    const float ex = b.x - a.x, ey = b.y - a.y;
+    auto side = [&](const Point2& r) { return ex * (r.y - a.y) - ey * (r.x - a.x); };
+    float worst = side(Q.At(j));
+    for (int k = Q.Next(j); k != q_in; k = Q.Next(k)) {
+      const float s = side(Q.At(k));
+      if (s >= worst) break;
+      worst = s;
+      j = k;
+    }
+    // Outside by more than 1e-3 px (rounding of vertices that touch the edge is far less).
+    if (worst < -1e-3f * (std::abs(ex) + std::abs(ey))) return false;
+  }
+  return true;
+}
+
+// Whether every vertex of Q lies inside the convex polygon P (or on its boundary).
+bool Contains(const ProjectedRun& P, const ProjectedRun& Q) {
+  if (P.n < 3) return false;
+  for (int k = 0; k < P.n; ++k) {
+    const Point2 a = P.At(k), b = P.At(P.Next(k));
+    const float ex = b.x - a.x, ey = b.y - a.y;
+    for (int j = 0; j < Q.n; ++j)
+      if (ex * (Q.p[j].y - a.y) - ey * (Q.p[j].x - a.x) < 0) return false;
+  }
+  return true;
+}
+
+// Copies P's vertices counter-clockwise into `out`.
+void CopyCounterClockwise(const ProjectedRun& P, std::vector<Point2>& out) {
+  out.resize(P.n);
+  for (int k = 0, i = 0; k < P.n; ++k, i = P.Next(i)) out[k] = P.At(i);
+}
+
+// ConvexPairHull by bridges; false when there are none and neither run contains the other.
+bool BridgedHull(const ProjectedRunInfo& ia, const ProjectedRunInfo& ib, std::vector<Point2>& h) {
+  // The hull of two convex polygons A and B is A's arc between the two bridges (common outer
+  // tangents), a bridge, B's arc and the other bridge. Each bridge starts from the vertices
+  // furthest to one side of the line joining the centres, usually one or two steps away.
+  const ProjectedRun A{ia.p, ia.n, ia.ccw}, B{ib.p, ib.n, ib.ccw};
+  const float dx = ib.cx - ia.cx, dy = ib.cy - ia.cy;
+  if (dx * dx + dy * dy < 1e-8f) return false;  // concentric: the general hull decides
+  // Going counter-clockwise round the hull from A to B, the interior is on the left, so the
+  // bridge A -> B lies on the right of the direction A -> B, along (dy, -dx).
+  int a_out, a_in, b_in, b_out;
+  float a_lo, a_hi, b_lo, b_hi;  // projections on the direction A -> B
+  A.Extremes(dy, -dx, a_out, a_in, a_lo, a_hi);
+  B.Extremes(dy, -dx, b_in, b_out, b_lo, b_hi);
+  if (!Bridge(A, B, a_out, b_in) || !Bridge(B, A, b_out, a_in)) {
+    // No bridges: one run inside the other (a cap seen along its part's axis, say).
+    if (Contains(A, B)) {
+      CopyCounterClockwise(A, h);
+      return true;
+    }
+    if (Contains(B, A)) {
+      CopyCounterClockwise(B, h);
+      return true;
+    }
+    return false;
+  }
+  // Runs separated by a line (as neighbouring slices of a limb seen from the side) have exactly
+  // two bridges; others may cross and have four.
+  const bool separated = a_hi <= b_lo;
+  if (!separated &&
+      (!ArcCovers(A, a_in, a_out, B, b_out, b_in) || !ArcCovers(B, b_in, b_out, A, a_out, a_in)))
+    return false;  // the runs cross
+  h.resize(A.n + B.n + 2);
   int k = 0;
-  // Lower hull: ascending x over the lower chains.
-  int at[kMaxRuns] = {};
-  for (;;) {
-    int best = -1;
-    for (int i = 0; i < num_chains; ++i)
-      if (at[i] < chains[i].num_lower &&
-          (best < 0 || chains[i].lower[at[i]].x < chains[best].lower[at[best]].x))
-        best = i;
-    if (best < 0) break;
-    const Point2 q = chains[best].lower[at[best]++];
-    while (k >= 2 && cross(out[k - 2], out[k - 1], q) <= 0) --k;
-    out[k++] = q;
+  for (int i = a_in;; i = A.Next(i)) {
+    h[k++] = A.At(i);
+    if (i == a_out || k > A.n) break;
   }
-  // Upper hull: descending x over the upper chains.
-  const int t = k + 1;
-  for (int i = 0; i < num_chains; ++i) at[i] = chains[i].num_upper - 1;
-  for (;;) {
-    int best = -1;
-    for (int i = 0; i < num_chains; ++i)
-      if (at[i] >= 0 && (best < 0 || chains[i].upper[at[i]].x > chains[best].upper[at[best]].x))
-        best = i;
-    if (best < 0) break;
-    const Point2 q = chains[best].upper[at[best]--];
-    while (k >= t && cross(out[k - 2], out[k - 1], q) <= 0) --k;
-    out[k++] = q;
+  const int a_count = k;
+  for (int i = b_in;; i = B.Next(i)) {
+    h[k++] = B.At(i);
+    if (i == b_out || k - a_count > B.n) break;
   }
-  h.resize(k > 1 ? k - 1 : k);  // the last point repeats the first
+  h.resize(k);
+  return true;
+}
+
+}  // namespace
+
+void ConvexPairHull(const ProjectedRunInfo& a, const ProjectedRunInfo& b, std::vector<Point2>& h,
+                    RenderScratch& scratch) {
+  if (BridgedHull(a, b, h)) return;
+  scratch.points.clear();
+  for (const ProjectedRunInfo* r : {&a, &b})
+    for (int k = 0; k < r->n; ++k) scratch.points.emplace_back(r->p[k].x, r->p[k].y);
+  ConvexHull(scratch.points, &scratch.hull);  // counter-clockwise
+  h.clear();
+  for (const auto& q : scratch.hull) h.push_back({q.x(), q.y()});
 }
 
 void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
                                     const std::vector<Eigen::Vector3f>& world_vertices, int part,
                                     RenderScratch& scratch, image::RowSpans* out) const {
-  const auto [first_piece, end_piece] = part_pieces_[part];
-  if (first_piece == end_piece) return;
-  const int v0 = pieces_[first_piece].first_vertex;
-  const int v1 = pieces_[end_piece - 1].first_vertex + pieces_[end_piece - 1].num_vertices;
+  const auto [first_run, end_run] = part_runs_[part];
+  if (first_run == end_run) return;
+  const int v0 = runs_[first_run].first_vertex;
+  const int v1 = runs_[end_run - 1].first_vertex + runs_[end_run - 1].num_vertices;
   const size_t n = world_vertices.size();
-  if (scratch.xyz.size() < 3 * n) {
-    scratch.xyz.resize(3 * n);
-    scratch.uv.resize(2 * n);
+  if (scratch.uv.size() < n) {
+    scratch.uv.resize(n);
     scratch.depth.resize(n);
   }
-  for (int v = v0; v < v1; ++v) {
-    scratch.xyz[3 * v] = world_vertices[v].x();
-    scratch.xyz[3 * v + 1] = world_vertices[v].y();
-    scratch.xyz[3 * v + 2] = world_vertices[v].z();
-  }
-  camera.ProjectMany(scratch.xyz.data() + 3 * v0, v1 - v0, scratch.uv.data() + 2 * v0,
-                     scratch.depth.data() + v0);
-  for (int i = first_piece; i < end_piece; ++i) {
-    const Piece& piece = pieces_[i];
+  // Vector3f is three packed floats, so the vertices are already the xyz array ProjectMany takes.
+  static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float));
+  static_assert(sizeof(Point2) == 2 * sizeof(float));
+  camera.ProjectMany(world_vertices[v0].data(), v1 - v0,
+                     reinterpret_cast<float*>(scratch.uv.data() + v0), scratch.depth.data() + v0);
+  // Per run: orientation, centre and whether it is in front of the camera.
+  if (scratch.runs.size() < static_cast<size_t>(end_run - first_run))
+    scratch.runs.resize(end_run - first_run);
+  for (int r = first_run; r < end_run; ++r) {
+    const Run& run = runs_[r];
+    ProjectedRunInfo& info = scratch.runs[r - first_run];
+    const Point2* p = scratch.uv.data() + run.first_vertex;
+    const float* depth = scratch.depth.data() + run.first_vertex;
+    const int m = run.num_vertices;
+    float area = 0, sx = 0, sy = 0;
     bool visible = true;
-    for (int v = piece.first_vertex; v < piece.first_vertex + piece.num_vertices; ++v)
-      visible &= scratch.depth[v] > kNearMm;
-    if (!visible) continue;
-    PieceHull(piece, scratch);
-    FillConvexPolygon(scratch.poly, out);
+    for (int k = 0; k < m; ++k) {
+      const int q = k + 1 < m ? k + 1 : 0;
+      area += p[k].x * p[q].y - p[q].x * p[k].y;
+      sx += p[k].x;
+      sy += p[k].y;
+      visible &= depth[k] > kNearMm;
+    }
+    const float inv = 1.0f / static_cast<float>(m);
+    info = {p, m, area >= 0, visible, sx * inv, sy * inv};
+  }
+  for (int i = part_pieces_[part].first; i < part_pieces_[part].second; ++i) {
+    const Piece& piece = pieces_[i];
+    ProjectedRunInfo a = scratch.runs[piece.run_a - first_run];
+    ProjectedRunInfo b = scratch.runs[piece.run_b - first_run];
+    // A cap joins its ring first; the hull of the two is convex, counter-clockwise.
+    auto with_cap = [&](int cap, ProjectedRunInfo& ring, std::vector<Point2>& poly) {
+      if (cap < 0) return;
+      const ProjectedRunInfo& c = scratch.runs[cap - first_run];
+      ConvexPairHull(c, ring, poly, scratch);
+      ring = {poly.data(), static_cast<int>(poly.size()), true, ring.visible && c.visible, ring.cx,
+              ring.cy};
+    };
+    with_cap(piece.cap_a, a, scratch.capped[0]);
+    with_cap(piece.cap_b, b, scratch.capped[1]);
+    if (!a.visible || !b.visible) continue;
+    ConvexPairHull(a, b, scratch.poly, scratch);
+    FillConvexPolygon(scratch.poly.data(), static_cast<int>(scratch.poly.size()), scratch.crossings,
+                      out);
   }
 }
 

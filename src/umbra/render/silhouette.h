@@ -25,12 +25,23 @@ struct Point2 {
 
 // Per-thread buffers of SilhouetteRenderer; reused across calls, so steady-state rendering
 // allocates nothing.
+// A projected ring (or cap vertex) of the part being drawn.
+struct ProjectedRunInfo {
+  const Point2* p;  // its vertices, in the ring's order
+  int n;
+  bool ccw;      // positive signed area in image coordinates
+  bool visible;  // every vertex in front of the camera
+  float cx, cy;  // centre
+};
+
 struct RenderScratch {
-  std::vector<float> xyz;                     // world vertices of the drawn parts, packed
-  std::vector<float> uv;                      // their projections
+  std::vector<Point2> uv;                     // projections of the drawn vertices
   std::vector<float> depth;                   // their camera depths
+  std::vector<ProjectedRunInfo> runs;         // the runs of the part being drawn
   std::vector<Point2> poly;                   // the hull of the current piece
-  std::vector<Eigen::Vector2f> points, hull;  // fallback hull (a ring seen edge-on)
+  std::array<std::vector<Point2>, 2> capped;  // its end rings' hulls with their caps
+  std::vector<float> crossings;               // its edge crossings per row
+  std::vector<Eigen::Vector2f> points, hull;  // general hull (one run inside the other)
 };
 
 // The spans of every part of the last pose rendered into one camera, keyed by the PoseState's
@@ -62,27 +73,25 @@ class SilhouetteRenderer {
   int num_pieces() const { return static_cast<int>(pieces_.size()); }
 
  private:
-  // A run of a piece's vertices: a ring (a planar convex polygon in cyclic order, whose
+  // A run of the surface's vertices: a ring (a planar convex polygon in cyclic order, whose
   // projection is convex too) or a single cap vertex.
   struct Run {
     int first_vertex;
     int num_vertices;
   };
+  // A convex piece: the hull of two neighbouring rings of a part (a band of the mesh), and of
+  // the part's caps (runs cap_a, cap_b; -1 when none) at its ends.
   struct Piece {
     int part;
-    int first_vertex;  // contiguous vertices of two neighbouring slices
-    int num_vertices;
-    int first_run;
-    int num_runs;
+    int run_a, run_b;
+    int cap_a, cap_b;
   };
-  // The hull of a piece: rings give two x-monotone chains each, merged in linear time, then
-  // the monotone chain; falls back to sorting if a projected ring is not convex (seen edge-on).
-  void PieceHull(const Piece& piece, RenderScratch& scratch) const;
   // Projects and rasterises one part into `out` (not normalized).
   void RenderPart(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
                   int part, RenderScratch& scratch, image::RowSpans* out) const;
   std::vector<Run> runs_;
   std::vector<Piece> pieces_;
+  std::array<std::pair<int, int>, body::kNumParts> part_runs_{};    // [first, end) into runs_
   std::array<std::pair<int, int>, body::kNumParts> part_pieces_{};  // [first, end) into pieces_
 };
 
@@ -91,6 +100,16 @@ class SilhouetteRenderer {
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out);
 void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out);
+// The same with the caller's buffer for the per-row edge crossings (the hot path).
+void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
+                       image::RowSpans* out);
+
+// The convex hull of two convex polygons (vertices in cyclic order as `ccw` says; n == 1 is a
+// point), counter-clockwise. In time linear in the hull's size: the two bridges (common outer
+// tangents) and the arcs between them; Andrew's monotone chain when there are no bridges and
+// neither contains the other (rounding in a ring seen edge-on). Exposed for tests.
+void ConvexPairHull(const ProjectedRunInfo& a, const ProjectedRunInfo& b, std::vector<Point2>& hull,
+                    RenderScratch& scratch);
 
 // Andrew's monotone chain; returns the hull counter-clockwise without repeated points.
 void ConvexHull(std::vector<Eigen::Vector2f>& points, std::vector<Eigen::Vector2f>* hull);

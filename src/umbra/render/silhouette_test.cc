@@ -51,6 +51,74 @@ TEST(ConvexHull, KeepsExtremePointsOnly) {
   EXPECT_EQ(hull.size(), 4u);
 }
 
+double SignedArea(const std::vector<Point2>& h) {
+  double a = 0;
+  for (size_t i = 0; i < h.size(); ++i) {
+    const Point2 &p = h[i], &q = h[(i + 1) % h.size()];
+    a += static_cast<double>(p.x) * q.y - static_cast<double>(q.x) * p.y;
+  }
+  return a / 2;
+}
+
+// A projected ring: a superellipse like the surface's slices, in either orientation, or a
+// single point (a cap vertex).
+std::vector<Point2> RandomRing(std::mt19937& rng, bool point) {
+  std::uniform_real_distribution<float> centre(20, 80), radius(0.2f, 25), angle(0, 6.2831853f);
+  const float cx = centre(rng), cy = centre(rng);
+  if (point) return {{cx, cy}};
+  const float rx = radius(rng), ry = radius(rng), turn = angle(rng);
+  const int n = std::uniform_int_distribution<int>(1, 4)(rng) * 4;
+  const bool ccw = rng() % 2 == 0;
+  std::vector<Point2> ring;
+  for (int k = 0; k < n; ++k) {
+    const float a = (ccw ? 1.0f : -1.0f) * 6.2831853f * static_cast<float>(k) / n;
+    const float u = std::copysign(std::pow(std::abs(std::cos(a)), 0.8f), std::cos(a)) * rx;
+    const float v = std::copysign(std::pow(std::abs(std::sin(a)), 0.8f), std::sin(a)) * ry;
+    ring.push_back({cx + u * std::cos(turn) - v * std::sin(turn),
+                    cy + u * std::sin(turn) + v * std::cos(turn)});
+  }
+  return ring;
+}
+
+ProjectedRunInfo Info(const std::vector<Point2>& ring) {
+  float sx = 0, sy = 0;
+  for (const auto& p : ring) sx += p.x, sy += p.y;
+  const float n = static_cast<float>(ring.size());
+  return {ring.data(), static_cast<int>(ring.size()), SignedArea(ring) >= 0, true, sx / n, sy / n};
+}
+
+TEST(ConvexPairHull, EqualsTheHullOfAllPoints) {
+  // Bridges between two convex rings give the same polygon as Andrew's monotone chain over all
+  // their points, for separate, overlapping and nested rings and for a point and a ring.
+  std::mt19937 rng(7);
+  RenderScratch scratch;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const auto a = RandomRing(rng, trial % 5 == 0), b = RandomRing(rng, trial % 7 == 0);
+    std::vector<Point2> hull;
+    ConvexPairHull(Info(a), Info(b), hull, scratch);
+    std::vector<Eigen::Vector2f> points, reference;
+    for (const auto* r : {&a, &b})
+      for (const auto& p : *r) points.emplace_back(p.x, p.y);
+    ConvexHull(points, &reference);
+    std::vector<Point2> ref;
+    for (const auto& p : reference) ref.push_back({p.x(), p.y()});
+    // Same area up to float rounding of the vertices (relative 1e-5 of the extent squared).
+    EXPECT_NEAR(SignedArea(hull), SignedArea(ref), 1e-5 * 100 * 100) << "trial " << trial;
+    if (trial == 12) {
+      for (const std::vector<Point2>* r : {&a, &b, const_cast<const std::vector<Point2>*>(&hull)}) {
+        for (const auto& p : *r) printf("(%.3f,%.3f) ", p.x, p.y);
+        printf("\n");
+      }
+    }
+    // Counter-clockwise and convex: every turn is to the left (collinear allowed).
+    for (size_t i = 0; i < hull.size() && hull.size() >= 3; ++i) {
+      const Point2 &p = hull[i], &q = hull[(i + 1) % hull.size()], &r = hull[(i + 2) % hull.size()];
+      const float turn = (q.x - p.x) * (r.y - p.y) - (q.y - p.y) * (r.x - p.x);
+      EXPECT_GE(turn, -1e-3f) << "trial " << trial << " vertex " << i;
+    }
+  }
+}
+
 class BodySilhouette : public ::testing::Test {
  protected:
   BodySilhouette()
