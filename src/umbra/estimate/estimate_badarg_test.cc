@@ -125,6 +125,31 @@ TEST(EstimateBadArg, BadScheduleValues) {
   }
 }
 
+TEST(EstimateBadArg, BadMotionValues) {
+  struct Case {
+    std::string motion, key, what;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"velocity_damping = 1.5", "motion.velocity_damping", "[0, 1]"},
+           {"velocity_damping = -0.1", "motion.velocity_damping", "[0, 1]"},
+           {"velocity_damping = \"fast\"", "motion.velocity_damping", "number"},
+           {"velocity_damping = { lower_torso = 2 }", "motion.velocity_damping.lower_torso",
+            "[0, 1]"},
+           {"velocity_damping = { pelvis = 0.5 }", "motion.velocity_damping.pelvis", "pelvis"},
+           {"sigma_scale = 2", "motion.sigma_scale", "table"},
+           {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
+           {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
+           {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
+           {"damping = 0.5", "motion.damping", "unknown key"},
+       }) {
+    SCOPED_TRACE(k.motion);
+    const Caught c = ParseError(Strategy(kGoodSchedule, kGoodStage, "[motion]\n" + k.motion));
+    EXPECT_EQ(c.source, "bad.toml");
+    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
+    EXPECT_THAT(c.message, HasSubstr(k.what));
+  }
+}
+
 TEST(EstimateBadArg, BadStages) {
   struct Case {
     std::string stage, key, what;

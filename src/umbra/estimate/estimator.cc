@@ -105,6 +105,19 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
       table_(config_.partitions, set, config_.partitions_source) {
   name_ = config_.strategy.empty() ? config_.source : config_.strategy;
   const int n_params = set.size();
+  // [motion] tables by name: "*" first, then partitions, then single parameters (which win).
+  auto per_parameter = [&](const std::map<std::string, double>& table, double fallback) {
+    Eigen::VectorXd v = Eigen::VectorXd::Constant(n_params, fallback);
+    if (auto it = table.find("*"); it != table.end()) v.setConstant(it->second);
+    for (const auto& [name, value] : table)
+      if (const Partition* part = table_.Find(name))
+        for (int i : part->params) v[i] = value;
+    for (const auto& [name, value] : table)
+      if (const int i = set.Find(name); i >= 0 && table_.Find(name) == nullptr) v[i] = value;
+    return v;
+  };
+  if (!config_.sigma_scale.empty()) motion_.ScaleSigma(per_parameter(config_.sigma_scale, 1.0));
+  velocity_damping_ = per_parameter(config_.velocity_damping, 0.0);
   std::vector<int> all(n_params);
   for (int i = 0; i < n_params; ++i) all[i] = i;
 
@@ -236,6 +249,14 @@ void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
   Eigen::VectorXd p = pose;
   set().Clamp(p);
   particles_ = ParticleSet::Uniform(p, 1);
+  history_.clear();
+}
+
+void HierarchicalEstimator::SetHistory(std::vector<Eigen::VectorXd> estimates) {
+  for (const Eigen::VectorXd& e : estimates)
+    UMBRA_CHECK(e.size() == set().size(), "estimate does not match the parameter set");
+  if (estimates.size() > 2) estimates.erase(estimates.begin(), estimates.end() - 2);
+  history_ = std::move(estimates);
 }
 
 void HierarchicalEstimator::SetParticles(ParticleSet particles) {
@@ -374,6 +395,18 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
   const auto t0 = std::chrono::steady_clock::now();
   Run run{evaluator, frame, seed, {}, {}, 0.0};
   ParticleSet current = particles_;
+  run.result.predicted = Eigen::VectorXd::Zero(set().size());
+  if (history_.size() == 2 && (velocity_damping_.array() != 0).any()) {
+    // Damped constant-velocity prediction: x_t = x_{t-1} + a (x_{t-1} - x_{t-2}) moves every
+    // particle before the first layer diffuses it with Eq. 4.19 (a = 0: the static model).
+    run.result.predicted =
+        velocity_damping_.cwiseProduct(motion_.Velocity(history_[1], history_[0]));
+    for (int i = 0; i < current.size(); ++i) {
+      Eigen::VectorXd x = current.states().col(i) + run.result.predicted;
+      set().Clamp(x);
+      current.states().col(i) = x;
+    }
+  }
   for (int s = 0; s < static_cast<int>(plan_.size()); ++s) {
     const PlanStage& stage = plan_[s];
     const int branches = static_cast<int>(stage.sequences.size());
@@ -404,6 +437,8 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
                    ? r.best
                    : particles_.Mean(motion_.wraps());
   set().Clamp(r.estimate);
+  history_.push_back(r.estimate);
+  if (history_.size() > 2) history_.erase(history_.begin());
   r.survival_mean = r.layers > 0 ? run.survival_sum / r.layers : 0.0;
   r.survival_last = particles_.Survival() / particles_.size();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

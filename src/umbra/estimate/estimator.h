@@ -40,6 +40,9 @@ struct FrameResult {
   Eigen::VectorXd estimate;  // weighted mean (Eq. 4.18) or best particle, per the config
   Eigen::VectorXd best;      // lowest-error particle of the final set
   double best_error = 0;     // its error (with the final, full model)
+  // The shift of the velocity prediction (damping * (x_{t-1} - x_{t-2})) every particle got
+  // before the first layer; zero without velocity prediction.
+  Eigen::VectorXd predicted;
   std::int64_t evaluations = 0;
   double survival_mean = 0;  // mean of D/N over all layers (Eq. 4.28)
   double survival_last = 0;  // D/N of the final set
@@ -82,6 +85,10 @@ class Estimator {
   virtual void Initialize(const Eigen::VectorXd& pose) = 0;
   // Replaces the particle set (weights must sum to 1; dim must equal set().size()).
   virtual void SetParticles(ParticleSet particles) = 0;
+  // Replaces the estimates of the frames before the next Step() (oldest first; each of dim
+  // set().size()), which the velocity prediction of the motion model uses (the last two). A
+  // resumed run passes the estimates it wrote. Initialize() clears them.
+  virtual void SetHistory(std::vector<Eigen::VectorXd> estimates) = 0;
   virtual const ParticleSet& particles() const = 0;
   // One timestep: evolves the particle set of the previous frame through all stages against the
   // observation scored by `evaluator`. `frame` and `seed` key the random numbers. UMBRA_CHECKs
@@ -105,6 +112,7 @@ class HierarchicalEstimator : public Estimator {
   const body::ParameterSet& set() const override { return motion_.set(); }
   void Initialize(const Eigen::VectorXd& pose) override;
   void SetParticles(ParticleSet particles) override;
+  void SetHistory(std::vector<Eigen::VectorXd> estimates) override;
   const ParticleSet& particles() const override { return particles_; }
   FrameResult Step(const Evaluator& evaluator, int frame, std::uint64_t seed) override;
   std::int64_t NominalEvaluations() const override;
@@ -126,6 +134,8 @@ class HierarchicalEstimator : public Estimator {
   PartitionTable table_;
   std::vector<PlanStage> plan_;
   ParticleSet particles_;
+  Eigen::VectorXd velocity_damping_;      // a of the velocity prediction, per parameter
+  std::vector<Eigen::VectorXd> history_;  // the last (at most two) estimates, oldest first
 };
 
 // Builds an estimator. `strategy` is a built-in name (BuiltinStrategyNames(): "sir", "apf",

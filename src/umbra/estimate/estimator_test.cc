@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -18,6 +19,7 @@
 #include "umbra/body/skeleton.h"
 #include "umbra/estimate/random.h"
 #include "umbra/estimate/synthetic_evaluator.h"
+#include "umbra/math/rotation.h"
 
 namespace umbra::estimate {
 namespace {
@@ -300,10 +302,12 @@ TEST(Estimators, BihsBranchesDrawTheTorsoAndTheirOwnParts) {
   auto est = MakeEstimator("bihs", set, 25.0, o);
   est->Initialize(truth);
   const FrameResult r = est->Step(eval, 0, 1);
-  const PartMask torso = Mask({kBEC, kULW, kOLW, kUBW, kOBW, kUHW, kBRK, kSBL, kSBR});
+  // bihs.toml estimates the shoulder blades with the upper arms
+  // (partitions_shoulders_with_arms.toml).
+  const PartMask torso = Mask({kBEC, kULW, kOLW, kUBW, kOBW, kUHW, kBRK});
   const PartMask legs = Mask({kOSL, kUSL, kFUL, kFBL, kOSR, kUSR, kFUR, kFBR});
   const PartMask arms_head =
-      Mask({kOAL, kUAL, kHAL, kFIL, kOAR, kUAR, kHAR, kFIR, kOHW, kKO, kSEH});
+      Mask({kSBL, kOAL, kUAL, kHAL, kFIL, kSBR, kOAR, kUAR, kHAR, kFIR, kOHW, kKO, kSEH});
   ASSERT_EQ((torso | legs | arms_head).count(), 28u);
   std::int64_t full = 0, leg_stage = 0, arm_stage = 0;
   for (const auto& [bits, n] : eval.counts()) {
@@ -440,6 +444,105 @@ TEST(Estimators, KeepTheParticleSetAcrossFrames) {
   est->SetParticles(after_first);
   EXPECT_EQ(est->Step(eval, 1, 1).estimate, second.estimate);
   EXPECT_EQ(first.best, after_first.states().col(after_first.BestIndex()));
+}
+
+// A truth that moves at a constant velocity: the pelvis walks 150 mm and turns 15 deg per frame
+// (2.5 and 3 motion sigmas: a pirouette), three joint angles of one arm swing 4 deg per frame.
+Eigen::VectorXd MovingTruth(const body::ParameterSet& set, const Eigen::VectorXd& start, int f) {
+  Eigen::VectorXd x = start;
+  x[set.Find("BEC.x")] += 150.0 * f;
+  x[set.Find("BEC.rt")] += math::DegToRad(15.0) * f;
+  for (const char* name : {"OAL.rn", "OAL.rb", "UAL.rn"})
+    x[set.Find(name)] += math::DegToRad(4.0) * f;
+  set.Clamp(x);
+  return x;
+}
+
+// Mean joint error over frames 3.. of `frames` frames of BIHS (budget 3000) on MovingTruth.
+double MovingTruthError(const StrategyConfig& config, int frames, std::uint64_t seed) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd start = TruePose(set, 300 + seed);
+  EstimatorOptions o;
+  o.budget = 3000;
+  auto est = MakeEstimator(config, set, 25.0, o);
+  est->Initialize(start);
+  double sum = 0;
+  for (int f = 0; f < frames; ++f) {
+    const Eigen::VectorXd truth = MovingTruth(set, start, f);
+    JointDistanceEvaluator eval(Model(), set, truth);
+    const FrameResult r = est->Step(eval, f, seed);
+    if (f >= 3) sum += MeanJointError(Model(), set, r.estimate, truth);
+  }
+  return sum / (frames - 3);
+}
+
+TEST(Estimators, VelocityPredictionFollowsConstantVelocityMotion) {
+  StrategyConfig still = BuiltinStrategy("bihs");
+  still.velocity_damping.clear();
+  StrategyConfig moving = still;
+  // The prediction on the partitions that move (elsewhere it would only add the scatter of two
+  // estimates to the prior).
+  for (const char* moved : {"lower_torso", "upper_arm_left", "lower_arm_left"})
+    moving.velocity_damping[moved] = 1.0;
+  double error_still = 0, error_moving = 0;
+  for (std::uint64_t seed : {1, 2}) {
+    error_still += MovingTruthError(still, 10, seed) / 2;
+    error_moving += MovingTruthError(moving, 10, seed) / 2;
+  }
+  // The static model (Eq. 4.19) lags a truth that moves more than a sigma per frame; the
+  // prediction x_{t-1} + (x_{t-1} - x_{t-2}) moves the particles along.
+  EXPECT_LT(error_moving, 0.8 * error_still) << error_moving << " vs " << error_still;
+  std::printf("moving truth: %.1f mm with velocity prediction, %.1f mm without\n", error_moving,
+              error_still);
+}
+
+TEST(Estimators, VelocityPredictionUsesTheLastTwoEstimatesAndResumes) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 12);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  StrategyConfig c = BuiltinStrategy("apf_csd");
+  c.velocity_damping["lower_torso"] = 0.5;
+  c.velocity_damping["BEC.rt"] = 1.0;  // a parameter's own entry wins over its partition's
+  EstimatorOptions o;
+  o.budget = 1000;
+  auto est = MakeEstimator(c, set, 25.0, o);
+  est->Initialize(Perturbed(set, truth, 1.0, 13));
+  const FrameResult r0 = est->Step(eval, 0, 1);
+  EXPECT_EQ(r0.predicted, Eigen::VectorXd::Zero(set.size()));  // no velocity yet
+  const FrameResult r1 = est->Step(eval, 1, 1);
+  EXPECT_EQ(r1.predicted, Eigen::VectorXd::Zero(set.size()));  // one estimate before frame 1
+  const ParticleSet after_1 = est->particles();
+  const FrameResult r2 = est->Step(eval, 2, 1);
+  const Eigen::VectorXd v = r1.estimate - r0.estimate;
+  for (int i = 0; i < set.size(); ++i) {
+    const std::string& name = set.parameter(i).name;
+    const double a = name == "BEC.rt"                                          ? 1.0
+                     : name.rfind("BEC.", 0) == 0 || name.rfind("LS.", 0) == 0 ? 0.5
+                                                                               : 0.0;
+    const double vi = name == "BEC.rt" ? std::remainder(v[i], 2 * M_PI) : v[i];
+    EXPECT_NEAR(r2.predicted[i], a * vi, 1e-12) << name;
+  }
+  // A resumed estimator (the particles and the estimates written so far) repeats frame 2.
+  auto resumed = MakeEstimator(c, set, 25.0, o);
+  resumed->SetParticles(after_1);
+  resumed->SetHistory({truth, r0.estimate, r1.estimate});  // only the last two count
+  EXPECT_EQ(resumed->Step(eval, 2, 1).estimate, r2.estimate);
+  // Initialize() forgets the estimates: no prediction on the next frame.
+  resumed->Initialize(truth);
+  EXPECT_EQ(resumed->Step(eval, 3, 1).predicted, Eigen::VectorXd::Zero(set.size()));
+}
+
+TEST(Estimators, SigmaScaleMultipliesTheMotionSigma) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  StrategyConfig c = BuiltinStrategy("bihs");
+  c.sigma_scale["lower_torso"] = 2.0;
+  c.sigma_scale["BEC.rt"] = 3.0;
+  const HierarchicalEstimator est(c, set, 25.0);
+  const Eigen::VectorXd base = set.InterFrameSigma(25.0, c.cap_deg, c.translation_cap_mm);
+  EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("BEC.x")], 2.0 * base[set.Find("BEC.x")]);
+  EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("LS.qt")], 2.0 * base[set.Find("LS.qt")]);
+  EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("BEC.rt")], 3.0 * base[set.Find("BEC.rt")]);
+  EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("OSL.rn")], base[set.Find("OSL.rn")]);
 }
 
 TEST(Estimators, WorkForEveryTrackingParameterSet) {

@@ -20,6 +20,13 @@ class MotionModel {
   const body::ParameterSet& set() const { return *set_; }
   // Per-parameter standard deviations of Eq. 4.19 (mm, rad or spine q).
   const Eigen::VectorXd& sigma() const { return sigma_; }
+  // Multiplies sigma_j by factors[j] (a strategy's [motion] sigma_scale). UMBRA_CHECKs the size
+  // and that every factor is positive.
+  void ScaleSigma(const Eigen::VectorXd& factors);
+  // The per-frame velocity x_{t-1} - x_{t-2} of two consecutive estimates, the root angles'
+  // difference wrapped into (-pi, pi]. The damped constant-velocity prediction moves every
+  // particle by damping * velocity before the diffusion of Eq. 4.19 (HierarchicalEstimator).
+  Eigen::VectorXd Velocity(const Eigen::VectorXd& previous, const Eigen::VectorXd& before) const;
   // Components that are angles on a circle (the root rotations, wrapped by Clamp).
   const std::vector<bool>& wraps() const { return wraps_; }
 

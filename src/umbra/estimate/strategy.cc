@@ -507,10 +507,31 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   }
   if (const toml::node* n = root.get("motion")) {
     const toml::table& t = r.Table(*n, "motion");
-    r.CheckKeys(t, "motion", {"cap_deg", "translation_cap_mm"});
+    r.CheckKeys(t, "motion", {"cap_deg", "translation_cap_mm", "velocity_damping", "sigma_scale"});
     if (const toml::node* v = t.get("cap_deg")) c.cap_deg = r.PositiveNumber(*v, "motion.cap_deg");
     if (const toml::node* v = t.get("translation_cap_mm"))
       c.translation_cap_mm = r.PositiveNumber(*v, "motion.translation_cap_mm");
+    if (const toml::node* v = t.get("velocity_damping")) {
+      auto damping = [&](const toml::node& n, const std::string& key) {
+        const double a = r.Number(n, key);
+        if (!(a >= 0 && a <= 1))
+          r.Fail(key, &n, "must lie in [0, 1] (got " + Reader::Format(a) + ")");
+        return a;
+      };
+      if (v->is_table()) {
+        for (auto&& [k, a] : *v->as_table())
+          c.velocity_damping[std::string(k.str())] =
+              damping(a, "motion.velocity_damping." + std::string(k.str()));
+      } else {
+        c.velocity_damping["*"] = damping(*v, "motion.velocity_damping");
+      }
+    }
+    if (const toml::node* v = t.get("sigma_scale")) {
+      for (auto&& [k, f] : r.Table(*v, "motion.sigma_scale")) {
+        const std::string key = "motion.sigma_scale." + std::string(k.str());
+        c.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
+      }
+    }
   }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
@@ -547,6 +568,19 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     c.stages.push_back(ReadStage(r, r.Table(arr[i], key), key));
   }
   ValidateStages(r, root, c);
+  // Names in [motion] tables: a partition or a parameter ("*": every parameter, damping only).
+  auto check_names = [&](const std::map<std::string, double>& table, const std::string& key,
+                         bool star) {
+    for (const auto& [name, value] : table) {
+      bool known = KnownParameter(name) || (star && name == "*");
+      for (const PartitionDef& d : c.partitions) known |= d.name == name;
+      if (!known)
+        r.Fail(key + "." + name, root.get("motion"),
+               "unknown partition or parameter '" + name + "'");
+    }
+  };
+  check_names(c.velocity_damping, "motion.velocity_damping", true);
+  check_names(c.sigma_scale, "motion.sigma_scale", false);
   return c;
 }
 
@@ -565,7 +599,7 @@ std::vector<std::string> BuiltinStrategyNames() {
   std::vector<std::string> names;
   for (int i = 0; i < kNumBuiltinScheduleFiles; ++i) {
     std::string n = kBuiltinScheduleFiles[i].name;
-    if (n == "partitions.toml" || n.size() < 6) continue;
+    if (n.rfind("partitions", 0) == 0 || n.size() < 6) continue;  // partition files
     names.push_back(n.substr(0, n.size() - 5));
   }
   std::sort(names.begin(), names.end());
@@ -575,7 +609,7 @@ std::vector<std::string> BuiltinStrategyNames() {
 StrategyConfig BuiltinStrategy(std::string_view name) {
   const std::string file = std::string(name) + ".toml";
   const std::string_view text =
-      name == "partitions" ? std::string_view() : BuiltinScheduleFile(file);
+      name.rfind("partitions", 0) == 0 ? std::string_view() : BuiltinScheduleFile(file);
   if (text.empty()) {
     std::string list;
     for (const std::string& n : BuiltinStrategyNames()) list += (list.empty() ? "" : ", ") + n;
@@ -595,7 +629,19 @@ std::string ToToml(const StrategyConfig& c) {
     << "\n";
   o << "budget = " << c.budget << "\n\n";
   o << "[motion]\ncap_deg = " << Reader::Format(c.cap_deg)
-    << "\ntranslation_cap_mm = " << Reader::Format(c.translation_cap_mm) << "\n\n";
+    << "\ntranslation_cap_mm = " << Reader::Format(c.translation_cap_mm) << "\n";
+  for (const auto& [key, table] :
+       {std::pair{"velocity_damping", &c.velocity_damping}, {"sigma_scale", &c.sigma_scale}}) {
+    if (table->empty()) continue;
+    o << key << " = {";
+    bool first = true;
+    for (const auto& [name, value] : *table) {
+      o << (first ? " " : ", ") << Quote(name) << " = " << Reader::Format(value);
+      first = false;
+    }
+    o << " }\n";
+  }
+  o << "\n";
   o << "[weights]\n";
   if (c.merge_weights.kind == WeightFunction::Kind::kPower)
     o << "function = \"power\"\nbeta = " << Reader::Format(c.merge_weights.beta) << "\n\n";

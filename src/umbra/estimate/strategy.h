@@ -15,6 +15,12 @@
 //   budget = 10000                   # optional: scale particle counts to this many
 //                                    # evaluations per frame
 //   [motion]  cap_deg = 12.5, translation_cap_mm = 100.0          (4.2, 3.3.2)
+//             velocity_damping = 0.0     # a in [0, 1]: predict x_t = x_{t-1} + a (x_{t-1} -
+//                                        # x_{t-2}) from the last two estimates before the
+//                                        # diffusion of Eq. 4.19 (0: the static model of 4.2);
+//                                        # or per parameter / partition: { lower_torso = 0.8 }
+//             sigma_scale = { "BEC.rt" = 2.0, head = 0.5 }   # factors on Eq. 4.19's sigma of
+//                                        # a parameter or of every parameter of a partition
 //   [weights] function = "power", beta = 8 | function = "ab", a = 16, b = 8   (merge weights)
 //   [schedule.NAME]
 //     layers = 10                    # M
@@ -94,6 +100,12 @@ struct StrategyConfig {
   std::vector<PartitionDef> partitions;
   double cap_deg = 12.5;
   double translation_cap_mm = 100.0;
+  // Damped constant-velocity prediction, a in [0, 1] by "*" (every parameter), partition or
+  // parameter name (the more specific entry wins); empty or 0: the static pose of Eq. 4.19.
+  std::map<std::string, double> velocity_damping;
+  // Factors on the motion model's sigma for named parameters or partitions (a parameter's own
+  // entry wins over its partition's).
+  std::map<std::string, double> sigma_scale;
   Estimate estimate = Estimate::kMean;
   WeightFunction merge_weights;  // re-weighting after a branch merge
   int budget = 0;                // evaluations per frame; 0: as configured

@@ -34,6 +34,8 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.partitions, b.partitions);
   EXPECT_EQ(a.cap_deg, b.cap_deg);
   EXPECT_EQ(a.translation_cap_mm, b.translation_cap_mm);
+  EXPECT_EQ(a.velocity_damping, b.velocity_damping);
+  EXPECT_EQ(a.sigma_scale, b.sigma_scale);
   EXPECT_EQ(a.estimate, b.estimate);
   EXPECT_EQ(a.merge_weights, b.merge_weights);
   EXPECT_EQ(a.budget, b.budget);
@@ -43,7 +45,8 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
 
 TEST(Strategy, BuiltinFilesAreTheShippedFiles) {
   EXPECT_THAT(BuiltinStrategyNames(), IsSupersetOf(kShipped));
-  for (const char* f : {"partitions.toml", "bihs.toml", "sir.toml", "ps.toml"}) {
+  for (const char* f : {"partitions.toml", "partitions_shoulders_with_arms.toml", "bihs.toml",
+                        "sir.toml", "ps.toml"}) {
     const fs::path p = ScheduleDir() / f;
     UMBRA_REQUIRE_FILE(p);
     EXPECT_EQ(BuiltinScheduleFile(f), Read(p)) << f;
@@ -56,6 +59,15 @@ TEST(Strategy, BuiltinFilesAreTheShippedFiles) {
     EXPECT_EQ(BuiltinStrategy(name).strategy, name);
   }
   EXPECT_TRUE(BuiltinScheduleFile("nothing.toml").empty());
+  // Partition files are no strategies.
+  for (const std::string& name : BuiltinStrategyNames()) EXPECT_NE(name.rfind("partitions", 0), 0u);
+  const StrategyConfig bihs = BuiltinStrategy("bihs");
+  EXPECT_EQ(bihs.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
+  for (const PartitionDef& d : bihs.partitions) {
+    if (d.name == "upper_arm_left") {
+      EXPECT_THAT(d.parameters, ElementsAre("SBL.rt", "SBL.rn", "SBL.rb", "OAL.rn", "OAL.rb"));
+    }
+  }
 }
 
 TEST(Strategy, RoundTripThroughToml) {
@@ -68,6 +80,27 @@ TEST(Strategy, RoundTripThroughToml) {
     auto body = [](const std::string& t) { return t.substr(t.find('\n')); };  // drop the header
     EXPECT_EQ(body(ToToml(back)), body(text));
   }
+}
+
+TEST(Strategy, MotionTablesRoundTrip) {
+  StrategyConfig c = BuiltinStrategy("apf");
+  const std::string text = ToToml(c);
+  const std::string motion =
+      "[motion]\nvelocity_damping = 0.25\nsigma_scale = { lower_torso = 2, \"BEC.rt\" = 3 }\n";
+  const std::string with =
+      text.substr(0, text.find("[motion]")) + motion + text.substr(text.find("[weights]"));
+  const StrategyConfig back = ParseStrategy(with, "motion.toml", {});
+  EXPECT_EQ(back.velocity_damping, (std::map<std::string, double>{{"*", 0.25}}));
+  EXPECT_EQ(back.sigma_scale,
+            (std::map<std::string, double>{{"lower_torso", 2.0}, {"BEC.rt", 3.0}}));
+  ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
+  const StrategyConfig table =
+      ParseStrategy(text.substr(0, text.find("[motion]")) +
+                        "[motion]\nvelocity_damping = { \"*\" = 0.1, lower_torso = 0.9 }\n" +
+                        text.substr(text.find("[weights]")),
+                    "table.toml", {});
+  EXPECT_EQ(table.velocity_damping,
+            (std::map<std::string, double>{{"*", 0.1}, {"lower_torso", 0.9}}));
 }
 
 TEST(Strategy, BihsHasTheThreeStepsOfFig414) {

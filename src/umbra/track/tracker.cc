@@ -245,6 +245,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     TruncateCsv(out / "joints.csv", c.frame);
     TruncateCsv(out / "stats.csv", c.frame);
     estimator->SetParticles(c.particles);
+    estimator->SetHistory(c.poses);  // the velocity prediction's last estimates
     next = c.frame + 1;
     summary.resumed_frames = finished;
   } else {

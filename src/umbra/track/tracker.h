@@ -8,7 +8,8 @@
 //   stats.csv     frame,evaluations,seconds,survival,best_error,layers, appended per frame
 //   motion.bvh    the motion as BVH (written when the run ends)
 //   run.json      the settings of the run (a resume must use the same)
-//   checkpoint.bin  the particle set after the last finished frame (for --resume)
+//   checkpoint.bin  the particle set after the last finished frame and every estimate so far
+//                   (for --resume; the velocity prediction of the motion model uses the last two)
 #pragma once
 
 #include <cstdint>

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "umbra/estimate/strategy.h"
 #include "umbra/eval/joint_error.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
@@ -84,11 +85,12 @@ TEST(Tracker, ResultDoesNotDependOnThreadCount) {
   EXPECT_EQ(Slurp(a / "motion.json"), Slurp(b / "motion.json"));
 }
 
-TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
+// Runs `o` for four frames in one go and as two frames plus a resume; the outputs must be equal.
+// Returns the folder of the uninterrupted run.
+fs::path ExpectResumedRunEqualsUninterruptedRun(TrackOptions o, const std::string& name) {
   const io::Capture capture = io::ReadCapture(Recording());
-  const fs::path whole = testing::ScratchDir("tracker_whole");
-  const fs::path parts = testing::ScratchDir("tracker_parts");
-  TrackOptions o = Small();
+  const fs::path whole = testing::ScratchDir(name + "_whole");
+  const fs::path parts = testing::ScratchDir(name + "_parts");
   o.frames = 4;
   Track(capture, whole, o);
   // "Interrupted" after two frames: run two, then resume the four-frame run.
@@ -104,7 +106,8 @@ TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
   {
     std::string settings = Slurp(parts / "run.json");
     const auto pos = settings.find("\"frames\": 2");
-    ASSERT_NE(pos, std::string::npos);
+    EXPECT_NE(pos, std::string::npos);
+    if (pos == std::string::npos) return whole;
     settings.replace(pos, 11, "\"frames\": 4");
     std::ofstream(parts / "run.json") << settings;
   }
@@ -114,6 +117,29 @@ TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
   EXPECT_EQ(Slurp(whole / "motion.json"), Slurp(parts / "motion.json"));
   EXPECT_EQ(Slurp(whole / "motion.bvh"), Slurp(parts / "motion.bvh"));
   EXPECT_EQ(Slurp(whole / "stats.csv").substr(0, 10), Slurp(parts / "stats.csv").substr(0, 10));
+  return whole;
+}
+
+TEST(Tracker, ResumedRunEqualsUninterruptedRun) {
+  ExpectResumedRunEqualsUninterruptedRun(Small(), "tracker");
+}
+
+TEST(Tracker, ResumeRestoresTheVelocityPrediction) {
+  // The prediction of frame 2 needs the estimates of frames 0 and 1: the resume takes them from
+  // the checkpoint.
+  estimate::StrategyConfig c = estimate::BuiltinStrategy("bihs");
+  c.velocity_damping["*"] = 0.5;
+  const fs::path file = testing::ScratchDir("tracker_velocity_strategy") / "bihs_velocity.toml";
+  std::ofstream(file) << estimate::ToToml(c);
+  TrackOptions o = Small();
+  o.strategy = file.string();
+  const fs::path velocity = ExpectResumedRunEqualsUninterruptedRun(o, "tracker_velocity");
+  // The prediction is on: the result differs from the static model's.
+  const fs::path still = testing::ScratchDir("tracker_still");
+  TrackOptions s = Small();
+  s.frames = 4;
+  Track(io::ReadCapture(Recording()), still, s);
+  EXPECT_NE(Slurp(still / "joints.csv"), Slurp(velocity / "joints.csv"));
 }
 
 TEST(TrackerBadArg, UnknownCameraAndBadRange) {
