@@ -39,6 +39,9 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--budget", args->options.budget,
                   "Particle evaluations per frame (scales the strategy's particle counts)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--refine,!--no-refine", args->options.refine,
+                "Polish each frame's estimate by the strategy's compass search ([refine]; default "
+                "on)");
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
   cmd->add_flag("--json", global.json, "Print a JSON summary");

@@ -150,6 +150,28 @@ TEST(EstimateBadArg, BadMotionValues) {
   }
 }
 
+TEST(EstimateBadArg, BadRefineValues) {
+  struct Case {
+    std::string refine, key, what;
+  };
+  for (const Case& k : std::vector<Case>{
+           {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
+           {"evaluations = 2.5", "refine.evaluations", "integer"},
+           {"step = 0", "refine.step", "positive"},
+           {"step = \"big\"", "refine.step", "number"},
+           {"carry = 1", "refine.carry", "true or false"},
+           {"iterations = 5", "refine.iterations", "unknown key"},
+       }) {
+    SCOPED_TRACE(k.refine);
+    const Caught c = ParseError(Strategy(kGoodSchedule, kGoodStage, "[refine]\n" + k.refine));
+    EXPECT_EQ(c.source, "bad.toml");
+    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
+    EXPECT_THAT(c.message, HasSubstr(k.what));
+  }
+  EXPECT_THAT(ParseError("refine = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
+              HasSubstr("table"));
+}
+
 TEST(EstimateBadArg, BadStages) {
   struct Case {
     std::string stage, key, what;

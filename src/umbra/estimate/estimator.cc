@@ -11,6 +11,7 @@
 #include <set>
 
 #include "umbra/body/skeleton.h"
+#include "umbra/estimate/local_search.h"
 #include "umbra/estimate/random.h"
 #include "umbra/estimate/weights.h"
 #include "umbra/util/error.h"
@@ -55,6 +56,7 @@ double LayerValue(const std::vector<double>& list, bool adaptive, int k, int m) 
 StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
   if (o.budget > 0) c.budget = o.budget;
   if (o.estimate) c.estimate = *o.estimate;
+  if (!o.refine) c.refine_evaluations = 0;
   for (auto& [name, s] : c.schedules) {
     if (o.diffusion) s.diffusion = *o.diffusion;
     if (o.adaptive && !s.adaptive) {
@@ -215,6 +217,7 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
                          name_ + "'; add them to a partition the strategy uses");
   UMBRA_CHECK(!plan_.empty(), "a strategy with no steps");
 
+  refine_evaluations_ = config_.refine_evaluations;
   if (config_.budget > 0) {
     // Scale every particle count by one factor so that a frame costs about `budget`
     // evaluations; a few fixed-point rounds absorb rounding and the minimum counts.
@@ -222,8 +225,10 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
     for (const PlanStage& stage : plan_)
       for (const auto& seq : stage.sequences)
         for (const PlanStep& step : seq) base.push_back(step.particles);
+    const int base_refine = refine_evaluations_;
     double factor = static_cast<double>(config_.budget) / NominalEvaluations();
     for (int round = 0; round < 8; ++round) {
+      refine_evaluations_ = static_cast<int>(std::lround(base_refine * factor));
       size_t i = 0;
       for (PlanStage& stage : plan_)
         for (auto& seq : stage.sequences)
@@ -241,7 +246,7 @@ std::int64_t HierarchicalEstimator::NominalEvaluations() const {
   for (const PlanStage& stage : plan_)
     for (const auto& seq : stage.sequences)
       for (const PlanStep& step : seq) total += StepEvaluations(step);
-  return total;
+  return total + refine_evaluations_;
 }
 
 void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
@@ -437,6 +442,23 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
                    ? r.best
                    : particles_.Mean(motion_.wraps());
   set().Clamp(r.estimate);
+  if (refine_evaluations_ > 0) {
+    CompassSearchOptions search;
+    search.max_evaluations = refine_evaluations_;
+    const CompassSearchResult polished =
+        CompassSearch(evaluator, set(), r.estimate, config_.refine_step * motion_.sigma(), search);
+    r.evaluations += polished.evaluations;
+    if (config_.refine_carry) {
+      // The particles follow the polished estimate, so the next frame starts from it.
+      const Eigen::VectorXd delta = polished.pose - r.estimate;
+      for (int i = 0; i < particles_.size(); ++i) {
+        Eigen::VectorXd x = particles_.states().col(i) + delta;
+        set().Clamp(x);
+        particles_.states().col(i) = x;
+      }
+    }
+    r.estimate = polished.pose;
+  }
   history_.push_back(r.estimate);
   if (history_.size() > 2) history_.erase(history_.begin());
   r.survival_mean = r.layers > 0 ? run.survival_sum / r.layers : 0.0;

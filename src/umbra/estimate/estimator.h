@@ -59,6 +59,7 @@ struct EstimatorOptions {
   bool adaptive = false;  // true: every schedule becomes adaptive (4.5.3); beta / survival
                           // lists are then read as functions of the progress through the layers
   std::optional<StrategyConfig::Estimate> estimate;
+  bool refine = true;  // false: no compass-search polish ([refine]), the thesis's bare strategies
 };
 
 // One step of the plan: an APF over a set of parameters.
@@ -131,6 +132,7 @@ class HierarchicalEstimator : public Estimator {
   std::string name_;
   StrategyConfig config_;
   MotionModel motion_;
+  int refine_evaluations_ = 0;  // the [refine] budget, scaled with the particle counts
   PartitionTable table_;
   std::vector<PlanStage> plan_;
   ParticleSet particles_;

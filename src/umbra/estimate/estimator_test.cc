@@ -136,6 +136,7 @@ TEST(Estimators, ConvergeWithinOneFrameAtTenThousandEvaluations) {
 TEST(Estimators, BihsBeatsSirAtEqualEvaluations) {
   EstimatorOptions o;
   o.budget = 5000;
+  o.refine = false;  // the thesis's comparison: sampling alone
   for (int seed = 10; seed < 13; ++seed) {
     const Outcome bihs = Track("bihs", o, 2, seed);
     const Outcome sir = Track("sir", o, 2, seed);
@@ -299,6 +300,7 @@ TEST(Estimators, BihsBranchesDrawTheTorsoAndTheirOwnParts) {
   RecordingEvaluator eval(inner);
   EstimatorOptions o;
   o.budget = 3000;
+  o.refine = false;  // only the stages (the polish evaluates the whole model)
   auto est = MakeEstimator("bihs", set, 25.0, o);
   est->Initialize(truth);
   const FrameResult r = est->Step(eval, 0, 1);
@@ -393,9 +395,13 @@ TEST(Estimators, BudgetSizesEveryStrategy) {
       EXPECT_NEAR(est->NominalEvaluations(), budget, 0.03 * budget);
     }
   }
-  // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame.
-  auto bihs = MakeEstimator("bihs", set, 25.0);
-  EXPECT_NEAR(bihs->NominalEvaluations(), 10000, 500);
+  // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame, plus at
+  // most 1000 of the compass search.
+  EstimatorOptions bare;
+  bare.refine = false;
+  const std::int64_t sampling = MakeEstimator("bihs", set, 25.0, bare)->NominalEvaluations();
+  EXPECT_NEAR(sampling, 10000, 500);
+  EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(), sampling + 1000);
   EXPECT_EQ(MakeEstimator("sir", set, 25.0)->NominalEvaluations(), 10000);
 }
 
@@ -633,6 +639,36 @@ TEST(EstimatorExperiment, DISABLED_MovingTruth) {
     std::printf("%-14s evals/frame %6.0f  moving truth: mean %5.1f, worst joint %5.1f mm\n",
                 s.c_str(), evals / double(seeds * frames), err, worst);
   }
+}
+
+}  // namespace
+}  // namespace umbra::estimate
+
+namespace umbra::estimate {
+namespace {
+
+TEST(Estimators, RefinementLowersTheError) {
+  // The compass search after the stages ([refine]) starts from the estimate, so its result can
+  // only be better.
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 3);
+  const JointDistanceEvaluator eval(Model(), set, truth);
+  auto scratch = eval.NewScratch();
+  EstimatorOptions bare;  // no budget: both run the same stages, the polish comes on top
+  bare.refine = false;
+  EstimatorOptions polished = bare;
+  polished.refine = true;
+  const Eigen::VectorXd start = set.NullPose({0, 0, 1000});
+  auto a = MakeEstimator("bihs", set, 25.0, bare);
+  auto b = MakeEstimator("bihs", set, 25.0, polished);
+  a->Initialize(start);
+  b->Initialize(start);
+  const FrameResult ra = a->Step(eval, 0, 5), rb = b->Step(eval, 0, 5);
+  const PartMask all = PartMask().set();
+  EXPECT_LT(eval.Error(rb.estimate, all, *scratch), eval.Error(ra.estimate, all, *scratch));
+  EXPECT_GT(rb.evaluations, ra.evaluations);
+  EXPECT_LE(rb.evaluations, b->NominalEvaluations());
 }
 
 }  // namespace

@@ -458,8 +458,8 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   Reader r(source);
   const toml::table root = ParseText(text, source);
   r.CheckKeys(root, "",
-              {"strategy", "partitions", "partition", "estimate", "budget", "motion", "weights",
-               "schedule", "stage"});
+              {"strategy", "partitions", "partition", "estimate", "budget", "motion", "refine",
+               "weights", "schedule", "stage"});
   StrategyConfig c;
   c.source = source;
   if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
@@ -532,6 +532,17 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
         c.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
       }
     }
+  }
+  if (const toml::node* n = root.get("refine")) {
+    const toml::table& t = r.Table(*n, "refine");
+    r.CheckKeys(t, "refine", {"evaluations", "step", "carry"});
+    if (const toml::node* v = t.get("evaluations")) {
+      const std::int64_t e = r.Integer(*v, "refine.evaluations");
+      if (e < 0 || e > 1000000) r.Fail("refine.evaluations", v, "must lie in [0, 1000000]");
+      c.refine_evaluations = static_cast<int>(e);
+    }
+    if (const toml::node* v = t.get("step")) c.refine_step = r.PositiveNumber(*v, "refine.step");
+    if (const toml::node* v = t.get("carry")) c.refine_carry = r.Bool(*v, "refine.carry");
   }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
@@ -642,6 +653,10 @@ std::string ToToml(const StrategyConfig& c) {
     o << " }\n";
   }
   o << "\n";
+  if (c.refine_evaluations > 0)
+    o << "[refine]\nevaluations = " << c.refine_evaluations
+      << "\nstep = " << Reader::Format(c.refine_step)
+      << "\ncarry = " << (c.refine_carry ? "true" : "false") << "\n\n";
   o << "[weights]\n";
   if (c.merge_weights.kind == WeightFunction::Kind::kPower)
     o << "function = \"power\"\nbeta = " << Reader::Format(c.merge_weights.beta) << "\n\n";

@@ -21,6 +21,11 @@
 //                                        # or per parameter / partition: { lower_torso = 0.8 }
 //             sigma_scale = { "BEC.rt" = 2.0, head = 0.5 }   # factors on Eq. 4.19's sigma of
 //                                        # a parameter or of every parameter of a partition
+//   [refine]  evaluations = 1000, step = 0.25, carry = true   # compass search of the estimate
+//                                    # afterwards (local_search.h): at most this many
+//                                    # evaluations (0: none), first steps of step * the motion
+//                                    # model's sigma; carry: move every particle by the same
+//                                    # amount, so that the next frame starts from it
 //   [weights] function = "power", beta = 8 | function = "ab", a = 16, b = 8   (merge weights)
 //   [schedule.NAME]
 //     layers = 10                    # M
@@ -107,6 +112,11 @@ struct StrategyConfig {
   // entry wins over its partition's).
   std::map<std::string, double> sigma_scale;
   Estimate estimate = Estimate::kMean;
+  // Compass search of the estimate after the last stage (local_search.h): evaluations (0: none)
+  // and first step as a fraction of the motion model's sigma.
+  int refine_evaluations = 0;
+  double refine_step = 0.25;
+  bool refine_carry = true;      // move the particles with the estimate
   WeightFunction merge_weights;  // re-weighting after a branch merge
   int budget = 0;                // evaluations per frame; 0: as configured
   std::map<std::string, Schedule> schedules;

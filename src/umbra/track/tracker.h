@@ -31,7 +31,8 @@ struct TrackOptions {
   int frames = -1;                   // number of frames; < 0: to the end of the capture
   int threads = 0;                   // worker threads; 0 = all cores
   std::uint64_t seed = 1;
-  int budget = 0;  // > 0: evaluations per frame (EstimatorOptions::budget)
+  int budget = 0;      // > 0: evaluations per frame (EstimatorOptions::budget)
+  bool refine = true;  // false: skip the strategy's [refine] polish (EstimatorOptions::refine)
   bool resume = false;
 };
 
