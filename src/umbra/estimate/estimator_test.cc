@@ -396,12 +396,12 @@ TEST(Estimators, BudgetSizesEveryStrategy) {
     }
   }
   // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame, plus at
-  // most 1000 of the compass search.
+  // most 2000 of the compass search.
   EstimatorOptions bare;
   bare.refine = false;
   const std::int64_t sampling = MakeEstimator("bihs", set, 25.0, bare)->NominalEvaluations();
   EXPECT_NEAR(sampling, 10000, 500);
-  EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(), sampling + 1000);
+  EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(), sampling + 2000);
   EXPECT_EQ(MakeEstimator("sir", set, 25.0)->NominalEvaluations(), 10000);
 }
 

@@ -21,7 +21,7 @@
 //                                        # or per parameter / partition: { lower_torso = 0.8 }
 //             sigma_scale = { "BEC.rt" = 2.0, head = 0.5 }   # factors on Eq. 4.19's sigma of
 //                                        # a parameter or of every parameter of a partition
-//   [refine]  evaluations = 1000, step = 0.25, carry = true   # compass search of the estimate
+//   [refine]  evaluations = 2000, step = 0.5, carry = true   # compass search of the estimate
 //                                    # afterwards (local_search.h): at most this many
 //                                    # evaluations (0: none), first steps of step * the motion
 //                                    # model's sigma; carry: move every particle by the same
