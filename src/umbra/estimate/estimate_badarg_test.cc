@@ -125,49 +125,49 @@ TEST(EstimateBadArg, BadScheduleValues) {
   }
 }
 
-TEST(EstimateBadArg, BadMotionValues) {
-  struct Case {
-    std::string motion, key, what;
-  };
-  for (const Case& k : std::vector<Case>{
-           {"velocity_damping = 1.5", "motion.velocity_damping", "[0, 1]"},
-           {"velocity_damping = -0.1", "motion.velocity_damping", "[0, 1]"},
-           {"velocity_damping = \"fast\"", "motion.velocity_damping", "number"},
-           {"velocity_damping = { lower_torso = 2 }", "motion.velocity_damping.lower_torso",
-            "[0, 1]"},
-           {"velocity_damping = { pelvis = 0.5 }", "motion.velocity_damping.pelvis", "pelvis"},
-           {"sigma_scale = 2", "motion.sigma_scale", "table"},
-           {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
-           {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
-           {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
-           {"damping = 0.5", "motion.damping", "unknown key"},
-       }) {
-    SCOPED_TRACE(k.motion);
-    const Caught c = ParseError(Strategy(kGoodSchedule, kGoodStage, "[motion]\n" + k.motion));
+// A bad value in a [section] of an otherwise good strategy: the error names the file, the key
+// and what was expected.
+struct SectionCase {
+  std::string text, key, what;
+};
+void ExpectSectionErrors(const std::string& section, const std::vector<SectionCase>& cases) {
+  for (const SectionCase& k : cases) {
+    SCOPED_TRACE(k.text);
+    const Caught c =
+        ParseError(Strategy(kGoodSchedule, kGoodStage, "[" + section + "]\n" + k.text));
     EXPECT_EQ(c.source, "bad.toml");
     EXPECT_THAT(c.where, HasSubstr("key " + k.key));
     EXPECT_THAT(c.message, HasSubstr(k.what));
   }
 }
 
+TEST(EstimateBadArg, BadMotionValues) {
+  ExpectSectionErrors(
+      "motion",
+      {
+          {"velocity_damping = 1.5", "motion.velocity_damping", "[0, 1]"},
+          {"velocity_damping = -0.1", "motion.velocity_damping", "[0, 1]"},
+          {"velocity_damping = \"fast\"", "motion.velocity_damping", "number"},
+          {"velocity_damping = { lower_torso = 2 }", "motion.velocity_damping.lower_torso",
+           "[0, 1]"},
+          {"velocity_damping = { pelvis = 0.5 }", "motion.velocity_damping.pelvis", "pelvis"},
+          {"sigma_scale = 2", "motion.sigma_scale", "table"},
+          {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
+          {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
+          {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
+          {"damping = 0.5", "motion.damping", "unknown key"},
+      });
+}
+
 TEST(EstimateBadArg, BadRefineValues) {
-  struct Case {
-    std::string refine, key, what;
-  };
-  for (const Case& k : std::vector<Case>{
-           {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
-           {"evaluations = 2.5", "refine.evaluations", "integer"},
-           {"step = 0", "refine.step", "positive"},
-           {"step = \"big\"", "refine.step", "number"},
-           {"carry = 1", "refine.carry", "true or false"},
-           {"iterations = 5", "refine.iterations", "unknown key"},
-       }) {
-    SCOPED_TRACE(k.refine);
-    const Caught c = ParseError(Strategy(kGoodSchedule, kGoodStage, "[refine]\n" + k.refine));
-    EXPECT_EQ(c.source, "bad.toml");
-    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
-    EXPECT_THAT(c.message, HasSubstr(k.what));
-  }
+  ExpectSectionErrors("refine", {
+                                    {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
+                                    {"evaluations = 2.5", "refine.evaluations", "integer"},
+                                    {"step = 0", "refine.step", "positive"},
+                                    {"step = \"big\"", "refine.step", "number"},
+                                    {"carry = 1", "refine.carry", "true or false"},
+                                    {"iterations = 5", "refine.iterations", "unknown key"},
+                                });
   EXPECT_THAT(ParseError("refine = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
               HasSubstr("table"));
 }

@@ -189,26 +189,18 @@ bool Bridge(const ProjectedRun& P, const ProjectedRun& Q, int& p, int& q) {
     const Point2 a = P.At(p), b = Q.At(q);
     const float ex = b.x - a.x, ey = b.y - a.y;
     auto outside = [&](const Point2& r) { return ex * (r.y - a.y) - ey * (r.x - a.x) < 0; };
-    if (P.n > 1) {
-      if (const int k = P.Next(p); outside(P.At(k))) {
-        p = k;
-        continue;
+    // Moves `at` to a neighbour on R that lies outside the line, if there is one.
+    auto step_out = [&](const ProjectedRun& R, int& at) {
+      if (R.n < 2) return false;
+      for (const int k : {R.Next(at), R.Prev(at)}) {
+        if (outside(R.At(k))) {
+          at = k;
+          return true;
+        }
       }
-      if (const int k = P.Prev(p); outside(P.At(k))) {
-        p = k;
-        continue;
-      }
-    }
-    if (Q.n > 1) {
-      if (const int k = Q.Next(q); outside(Q.At(k))) {
-        q = k;
-        continue;
-      }
-      if (const int k = Q.Prev(q); outside(Q.At(k))) {
-        q = k;
-        continue;
-      }
-    }
+      return false;
+    };
+    if (step_out(P, p) || step_out(Q, q)) continue;
     return true;
   }
   return false;
