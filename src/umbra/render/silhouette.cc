@@ -192,11 +192,14 @@ bool Bridge(const ProjectedRun& P, const ProjectedRun& Q, int& p, int& q) {
     // Moves `at` to a neighbour on R that lies outside the line, if there is one.
     auto step_out = [&](const ProjectedRun& R, int& at) {
       if (R.n < 2) return false;
-      for (const int k : {R.Next(at), R.Prev(at)}) {
-        if (outside(R.At(k))) {
-          at = k;
-          return true;
-        }
+      const int next = R.Next(at), prev = R.Prev(at);
+      if (outside(R.At(next))) {
+        at = next;
+        return true;
+      }
+      if (outside(R.At(prev))) {
+        at = prev;
+        return true;
       }
       return false;
     };
