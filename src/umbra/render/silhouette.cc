@@ -92,16 +92,12 @@ void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
   out->AddRowCrossings(y0, rows, crossings.data(), crossings.data() + rows);
 }
 
-void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out) {
-  std::vector<float> crossings;
-  FillConvexPolygon(hull.data(), static_cast<int>(hull.size()), crossings, out);
-}
-
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out) {
   scratch.poly.clear();
   for (const auto& p : hull) scratch.poly.push_back({p.x(), p.y()});
-  FillConvexPolygon(scratch.poly, out);
+  FillConvexPolygon(scratch.poly.data(), static_cast<int>(scratch.poly.size()), scratch.crossings,
+                    out);
 }
 
 SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {

@@ -99,8 +99,7 @@ class SilhouetteRenderer {
 // centres (integer coordinates, OpenCV's convention) lie inside. Exposed for tests.
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out);
-void FillConvexPolygon(const std::vector<Point2>& hull, image::RowSpans* out);
-// The same with the caller's buffer for the per-row edge crossings (the hot path).
+// The same for Point2 vertices, with the caller's buffer for the per-row edge crossings.
 void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
                        image::RowSpans* out);
 
