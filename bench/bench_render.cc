@@ -2,6 +2,8 @@
 // foreground, per camera.
 #include <benchmark/benchmark.h>
 
+#include <random>
+
 #include "umbra/image/foreground_index.h"
 #include "umbra/render/silhouette.h"
 
@@ -34,18 +36,34 @@ struct Scene {
   }
 };
 
+// Cycles through 64 poses (the scene's, each limb turned by up to 0.1 rad): rendering one pose
+// over and over would let the branch predictor learn its pieces and flatter the time by about
+// a factor of two against a filter's particles, which all differ.
 void BM_RenderAndCompare(benchmark::State& state) {
   Scene scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::vector<std::vector<Eigen::Vector3f>> poses;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> turn(-0.1, 0.1);
+  for (int i = 0; i < 64; ++i) {
+    body::PoseAngles a = scene.state.angles();
+    for (auto& r : a.rotation)
+      for (int k = 0; k < 3; ++k) r[k] += turn(rng);
+    body::PoseState s(scene.model);
+    s.Update(a);
+    poses.push_back(s.WorldVertices());
+  }
   RenderScratch scratch;
   image::RowSpans spans;
-  const auto& vertices = scene.state.WorldVertices();
-  int64_t error = 0;
+  int64_t error = 0, total = 0;
+  size_t i = 0;
   for (auto _ : state) {
-    scene.renderer.Render(scene.camera, vertices, body::PartMask().set(), scratch, &spans);
+    scene.renderer.Render(scene.camera, poses[i++ % poses.size()], body::PartMask().set(), scratch,
+                          &spans);
     error = image::XorCount(spans, scene.foreground);
+    total += error;
     benchmark::DoNotOptimize(error);
   }
-  state.counters["xor_px"] = static_cast<double>(error);
+  state.counters["xor_px"] = static_cast<double>(total) / static_cast<double>(state.iterations());
   state.counters["per_s"] = benchmark::Counter(state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_RenderAndCompare)->Args({384, 288})->Args({640, 480})->Args({1920, 1080});

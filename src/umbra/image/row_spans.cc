@@ -19,8 +19,8 @@ void RowSpans::Reset(int width, int height) {
   Clear();
 }
 
-void RowSpans::AddRowCrossings(int y0, int n, const float* a, const float* b) {
-  UMBRA_CHECK(y0 >= 0 && y0 + n <= height_, "AddRowCrossings: rows outside the image");
+void RowSpans::AddRowBounds(int y0, int n, const float* lo, const float* hi) {
+  UMBRA_CHECK(y0 >= 0 && y0 + n <= height_, "AddRowBounds: rows outside the image");
   if (n <= 0) return;
   const size_t old = raw_.size();
   raw_.resize(old + static_cast<size_t>(n));
@@ -31,8 +31,8 @@ void RowSpans::AddRowCrossings(int y0, int n, const float* a, const float* b) {
     // Clamped to [-1, width] first, so that far-off crossings cannot overflow the conversion,
     // and shifted by one so that truncation rounds down: pixel centres in [l, r] are
     // [ceil(l), floor(r)], the half-open span [ceil(l + 1) - 1, floor(r + 1)).
-    const float l = std::clamp(std::min(a[i], b[i]), -1.0f, width) + 1.0f;
-    const float r = std::clamp(std::max(a[i], b[i]), -1.0f, width) + 1.0f;
+    const float l = std::clamp(lo[i], -1.0f, width) + 1.0f;
+    const float r = std::clamp(hi[i], -1.0f, width) + 1.0f;
     const int lt = static_cast<int>(l);
     const int x0 = std::max(lt + (l > static_cast<float>(lt)) - 1, 0);
     const int x1 = std::min(static_cast<int>(r), width_);

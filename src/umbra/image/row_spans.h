@@ -51,10 +51,10 @@ class RowSpans {
     normalized_ = false;
   }
 
-  // Adds, for the rows y0 .. y0 + n - 1, the pixels whose centres x satisfy
-  // min(a[i], b[i]) <= x <= max(a[i], b[i]) (a rasteriser's two edge crossings per row), clipped
-  // like Add. Rows must be inside the image.
-  void AddRowCrossings(int y0, int n, const float* a, const float* b);
+  // Adds, for the rows y0 .. y0 + n - 1, the pixels whose centres x satisfy lo[i] <= x <= hi[i]
+  // (a rasteriser's bounds per row; none when lo[i] > hi[i]), clipped like Add. Rows must be
+  // inside the image.
+  void AddRowBounds(int y0, int n, const float* lo, const float* hi);
 
   // Appends all spans added to `other` (same size; before its Normalize or after), so that
   // spans rendered separately (e.g. per body part) can be combined cheaply.

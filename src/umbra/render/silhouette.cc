@@ -48,25 +48,33 @@ void ConvexHull(std::vector<Eigen::Vector2f>& p, std::vector<Eigen::Vector2f>* h
 
 namespace {
 
-// The x where the chain from `top` to `bottom` (stepping by `step` through the n vertices of a
-// convex polygon) crosses each row y0 .. y1, into xs[0 .. y1 - y0].
-void ChainCrossings(const Point2* h, int n, int top, int bottom, int step, int y0, int y1,
-                    float* xs) {
-  int y = y0;
-  for (int i = top; y <= y1;) {
-    int j = i + step;
-    if (j >= n) j -= n;
-    if (j < 0) j += n;
-    // Edge i -> j holds the rows up to its lower end (the last edge: all remaining rows).
-    const int end = j == bottom ? y1 : std::min(y1, FastFloor(h[j].y));
-    if (end >= y) {
-      const float dy = h[j].y - h[i].y;
-      const float slope = dy > 0 ? (h[j].x - h[i].x) / dy : 0.0f;
-      const float x0 = h[i].x - h[i].y * slope;
-      for (; y <= end; ++y) xs[y - y0] = x0 + static_cast<float>(y) * slope;
+// The pixel-centre bounds [lo, hi] of a convex polygon on the rows y0 .. y0 + rows - 1: the
+// polygon is the intersection of its edges' half-planes, so on each row lo is the largest x of
+// the edges facing left and hi the smallest of those facing right. Every edge is evaluated on
+// every row: no per-edge row ranges, so no branches that depend on the data (a piece's hull has
+// only about a dozen edges and rows at tracking resolutions, and mispredicted branches cost more
+// than the extra arithmetic; the row loop vectorises).
+__attribute__((target_clones("avx2", "default"))) void ConvexRowBounds(const Point2* h, int n,
+                                                                       float orientation, int y0,
+                                                                       int rows, float* lo,
+                                                                       float* hi) {
+  for (int r = 0; r < rows; ++r) {
+    lo[r] = -1.0f;
+    hi[r] = 1e30f;
+  }
+  for (int i = 0; i < n; ++i) {
+    const Point2 a = h[i], b = h[i + 1 == n ? 0 : i + 1];
+    // Inside is left of a -> b for positive orientation: ex (y - ay) - ey (x - ax) >= 0.
+    const float ex = (b.x - a.x) * orientation, ey = (b.y - a.y) * orientation;
+    // A horizontal edge bounds only the rows, as the top or bottom of a convex polygon.
+    if (std::abs(ey) < 1e-6f) continue;
+    const float slope = ex / ey;
+    const float x0 = a.x + (static_cast<float>(y0) - a.y) * slope;
+    if (ey > 0) {  // x <= ax + (y - ay) ex / ey
+      for (int r = 0; r < rows; ++r) hi[r] = std::min(hi[r], x0 + static_cast<float>(r) * slope);
+    } else {
+      for (int r = 0; r < rows; ++r) lo[r] = std::max(lo[r], x0 + static_cast<float>(r) * slope);
     }
-    if (j == bottom) break;
-    i = j;
   }
 }
 
@@ -75,21 +83,22 @@ void ChainCrossings(const Point2* h, int n, int top, int bottom, int step, int y
 void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
                        image::RowSpans* out) {
   if (n < 3) return;
-  int top = 0, bottom = 0;
-  for (int i = 1; i < n; ++i) {
-    if (hull[i].y < hull[top].y) top = i;
-    if (hull[i].y > hull[bottom].y) bottom = i;
+  float ymin = hull[0].y, ymax = hull[0].y, area = 0;
+  for (int i = 0; i < n; ++i) {
+    const Point2 a = hull[i], b = hull[i + 1 == n ? 0 : i + 1];
+    ymin = std::min(ymin, a.y);
+    ymax = std::max(ymax, a.y);
+    area += a.x * b.y - b.x * a.y;
   }
   // Rows whose centre line lies inside [ymin, ymax], clipped to the image.
-  const int y0 = std::max(0, FastCeil(hull[top].y));
-  const int y1 = std::min(out->height() - 1, FastFloor(hull[bottom].y));
-  if (y0 > y1) return;
+  const int y0 = std::max(0, FastCeil(ymin));
+  const int y1 = std::min(out->height() - 1, FastFloor(ymax));
+  if (y0 > y1 || area == 0) return;
   const int rows = y1 - y0 + 1;
   if (static_cast<int>(crossings.size()) < 2 * rows) crossings.resize(2 * rows);
-  // The two chains from top to bottom, forwards and backwards through the vertex list.
-  ChainCrossings(hull, n, top, bottom, 1, y0, y1, crossings.data());
-  ChainCrossings(hull, n, top, bottom, -1, y0, y1, crossings.data() + rows);
-  out->AddRowCrossings(y0, rows, crossings.data(), crossings.data() + rows);
+  ConvexRowBounds(hull, n, area > 0 ? 1.0f : -1.0f, y0, rows, crossings.data(),
+                  crossings.data() + rows);
+  out->AddRowBounds(y0, rows, crossings.data(), crossings.data() + rows);
 }
 
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
@@ -161,14 +170,11 @@ struct ProjectedRun {
     for (int k = 1; k < n; ++k) {
       const float dot = nx * p[k].x + ny * p[k].y;
       const float perp = nx * p[k].y - ny * p[k].x;
-      if (dot > hi) {
-        hi = dot;
-        along = k;
-      }
-      if (dot < lo) {
-        lo = dot;
-        against = k;
-      }
+      // Selects rather than branches: which vertex is furthest is data, not predictable.
+      along = dot > hi ? k : along;
+      hi = std::max(hi, dot);
+      against = dot < lo ? k : against;
+      lo = std::min(lo, dot);
       lo_perp = std::min(lo_perp, perp);
       hi_perp = std::max(hi_perp, perp);
     }
