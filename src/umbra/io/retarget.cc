@@ -348,10 +348,16 @@ RetargetResult Retarget(const BvhMotion& source_motion, const std::string& sourc
     // final cost.
     auto solve = [&](Eigen::VectorXd& x, const std::vector<int>& free_parts, int iterations) {
       std::vector<int> free;
-      for (int i = 0; i < set.size(); ++i)
+      for (int i = 0; i < set.size(); ++i) {
+        // A parameter without velocity (Table 3.4 gives the shoulder blades' t axis none) keeps
+        // its starting value (the null pose; the pelvis's from the hips): the motion model
+        // never moves it, so a truth that did would be out of reach of every tracker (the
+        // clavicle twist of CMU clips spans 40 degrees, some 20 mm at the shoulder joint).
+        if (set.parameter(i).vmax == 0) continue;
         if (free_parts.empty() || std::find(free_parts.begin(), free_parts.end(),
                                             set.parameter(i).part) != free_parts.end())
           free.push_back(i);
+      }
       auto* cost = new FrameCost{
           &model, &set, &pairs, targets, prior, options.temporal_prior_mm_per_rad, x, free};
       auto* function = new ceres::DynamicNumericDiffCostFunction<FrameCost, ceres::CENTRAL>(cost);

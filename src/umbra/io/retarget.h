@@ -1,7 +1,8 @@
 // Retargeting: fits umbra's body to a BVH recording. First the subject's inner lengths, once,
 // from the recording's bone lengths; then every frame's pose in a chosen parameter set, by
 // least squares on corresponding joint positions (Ceres, limits as bounds, warm start from the
-// previous frame).
+// previous frame). Parameters the motion model never moves (no velocity in Table 3.4, as the
+// shoulder blades' twist) keep their starting value: the null pose (the pelvis: from the hips).
 #pragma once
 
 #include <functional>
