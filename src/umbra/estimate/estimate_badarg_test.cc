@@ -166,6 +166,8 @@ TEST(EstimateBadArg, BadRefineValues) {
                                     {"step = 0", "refine.step", "positive"},
                                     {"step = \"big\"", "refine.step", "number"},
                                     {"carry = 1", "refine.carry", "true or false"},
+                                    {"directions = -2", "refine.directions", "[0, 1000]"},
+                                    {"direction_step = -1", "refine.direction_step", "positive"},
                                     {"iterations = 5", "refine.iterations", "unknown key"},
                                 });
   EXPECT_THAT(ParseError("refine = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,

@@ -445,8 +445,15 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
   if (refine_evaluations_ > 0) {
     CompassSearchOptions search;
     search.max_evaluations = refine_evaluations_;
-    const CompassSearchResult polished =
-        CompassSearch(evaluator, set(), r.estimate, config_.refine_step * motion_.sigma(), search);
+    Eigen::MatrixXd directions;
+    if (config_.refine_directions > 0) {
+      std::vector<int> all(set().size());
+      for (int k = 0; k < set().size(); ++k) all[k] = k;
+      directions = PrincipalDirections(particles_.Covariance(r.estimate, all, motion_.wraps()),
+                                       config_.refine_directions, config_.refine_direction_step);
+    }
+    const CompassSearchResult polished = CompassSearch(
+        evaluator, set(), r.estimate, config_.refine_step * motion_.sigma(), search, directions);
     r.evaluations += polished.evaluations;
     if (config_.refine_carry) {
       // The particles follow the polished estimate, so the next frame starts from it.

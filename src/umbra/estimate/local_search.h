@@ -33,8 +33,21 @@ struct CompassSearchResult {
 // Searches from `start` (a pose of `set`), keeping poses inside the limits (ParameterSet::Clamp).
 // Evaluates the whole model (every part) serially with one scratch: the result depends only on
 // the inputs. A step vector or pose of the wrong size is a programming error (UMBRA_CHECK).
+//
+// `directions` (one column each, its length the first step; may have no columns) are searched
+// after the parameters in every sweep, with steps halving like theirs. Coupled parameters form
+// narrow valleys of the error that no single-parameter move can follow (a pelvis tilt undone by
+// the lumbar spine and the hips changes only the pelvis's own outline), but a direction along
+// the valley can.
 CompassSearchResult CompassSearch(const Evaluator& evaluator, const body::ParameterSet& set,
                                   const Eigen::VectorXd& start, const Eigen::VectorXd& initial_step,
-                                  const CompassSearchOptions& options = {});
+                                  const CompassSearchOptions& options = {},
+                                  const Eigen::MatrixXd& directions = {});
+
+// Search directions for CompassSearch from a weighted particle set around a pose: the `count`
+// principal axes of the covariance `covariance` (of all parameters, as ParticleSet::Covariance)
+// with the largest spreads, each `scale` standard deviations long. Fewer when the covariance
+// has fewer non-zero spreads.
+Eigen::MatrixXd PrincipalDirections(const Eigen::MatrixXd& covariance, int count, double scale);
 
 }  // namespace umbra::estimate

@@ -104,5 +104,74 @@ TEST_F(CompassSearchTest, StepsMustMatchTheSet) {
                "must match the parameter set");
 }
 
+// Error = (p - optimum)^T A (p - optimum) with A coupling two parameters into a narrow valley
+// along which both change together (as a pelvis tilt undone by the lumbar spine and the hips).
+class ValleyEvaluator : public Evaluator {
+ public:
+  ValleyEvaluator(Eigen::VectorXd optimum, Eigen::MatrixXd a)
+      : optimum_(std::move(optimum)), a_(std::move(a)) {}
+  std::unique_ptr<Scratch> NewScratch() const override { return std::make_unique<Scratch>(); }
+  double Error(const Eigen::VectorXd& pose, const body::PartMask&, Scratch&) const override {
+    const Eigen::VectorXd d = pose - optimum_;
+    return d.dot(a_ * d);
+  }
+
+ private:
+  Eigen::VectorXd optimum_;
+  Eigen::MatrixXd a_;
+};
+
+TEST_F(CompassSearchTest, DirectionsFollowAValleyOfCoupledParameters) {
+  const Eigen::VectorXd sigma = set_.InterFrameSigma(25.0);
+  const int i = set_.Find("BEC.rn"), j = set_.Find("LS.qb");
+  // In units of sigma, the valley runs along u = (1, -1) (curvature 1) and across it along
+  // v = (1, 1) (curvature 1e4): a coordinate move of step s costs about 1e4 s^2 / 2 while it
+  // gains at most |distance along u| * s, so single-parameter moves stall once s is small.
+  Eigen::MatrixXd a = Eigen::MatrixXd::Identity(set_.size(), set_.size());
+  const Eigen::Vector2d u(1 / sigma[i], -1 / sigma[j]), v(1 / sigma[i], 1 / sigma[j]);
+  const Eigen::Matrix2d block = 0.5 * (u * u.transpose()) + 0.5e4 * (v * v.transpose());
+  a(i, i) = block(0, 0);
+  a(i, j) = a(j, i) = block(0, 1);
+  a(j, j) = block(1, 1);
+  for (int k = 0; k < set_.size(); ++k)
+    if (k != i && k != j) a(k, k) = 1 / (sigma[k] * sigma[k] + 1e-300);
+  const Eigen::VectorXd truth = Truth();
+  const ValleyEvaluator evaluator(truth, a);
+  Eigen::VectorXd start = truth;
+  start[i] += 4 * sigma[i];
+  start[j] -= 4 * sigma[j];  // four sigma down the valley
+  CompassSearchOptions options;
+  options.max_evaluations = 20000;
+  const CompassSearchResult coordinates = CompassSearch(evaluator, set_, start, sigma, options);
+  // The valley's direction, as a particle set spread along it would give.
+  Eigen::VectorXd along = Eigen::VectorXd::Zero(set_.size());
+  along[i] = sigma[i];
+  along[j] = -sigma[j];
+  const Eigen::MatrixXd covariance = along * along.transpose();
+  const Eigen::MatrixXd directions = PrincipalDirections(covariance, 1, 2.0);
+  ASSERT_EQ(directions.cols(), 1);
+  const CompassSearchResult valley =
+      CompassSearch(evaluator, set_, start, sigma, options, directions);
+  // Two steps of two sigma along the valley reach the optimum (up to rounding).
+  EXPECT_LT(valley.error, 0.01);
+  EXPECT_LT(std::abs(valley.pose[i] - truth[i]), 0.1 * sigma[i]);
+  EXPECT_LT(std::abs(valley.pose[j] - truth[j]), 0.1 * sigma[j]);
+  EXPECT_LT(valley.error, 0.1 * coordinates.error);  // single-parameter moves stall
+}
+
+TEST(PrincipalDirections, TheLargestSpreadsScaledByTheirStandardDeviation) {
+  const Eigen::Vector3d spreads(4.0, 1.0, 0.25);  // variances
+  const Eigen::MatrixXd d = PrincipalDirections(spreads.asDiagonal().toDenseMatrix(), 2, 2.0);
+  ASSERT_EQ(d.cols(), 2);
+  EXPECT_NEAR(d.col(0).cwiseAbs().maxCoeff(), 4.0, 1e-12);  // 2 * sqrt(4)
+  EXPECT_NEAR(std::abs(d(0, 0)), 4.0, 1e-12);
+  EXPECT_NEAR(std::abs(d(1, 1)), 2.0, 1e-12);  // 2 * sqrt(1)
+  EXPECT_NEAR(d(2, 0), 0.0, 1e-12);
+  // No spread, no directions; a count above the rank gives only the non-zero spreads.
+  EXPECT_EQ(PrincipalDirections(Eigen::MatrixXd::Zero(3, 3), 2, 1.0).cols(), 0);
+  const Eigen::Vector3d rank_one(1.0, 0.0, 0.0);
+  EXPECT_EQ(PrincipalDirections(rank_one.asDiagonal().toDenseMatrix(), 3, 1.0).cols(), 1);
+}
+
 }  // namespace
 }  // namespace umbra::estimate

@@ -535,7 +535,7 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   }
   if (const toml::node* n = root.get("refine")) {
     const toml::table& t = r.Table(*n, "refine");
-    r.CheckKeys(t, "refine", {"evaluations", "step", "carry"});
+    r.CheckKeys(t, "refine", {"evaluations", "step", "carry", "directions", "direction_step"});
     if (const toml::node* v = t.get("evaluations")) {
       const std::int64_t e = r.Integer(*v, "refine.evaluations");
       if (e < 0 || e > 1000000) r.Fail("refine.evaluations", v, "must lie in [0, 1000000]");
@@ -543,6 +543,13 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     }
     if (const toml::node* v = t.get("step")) c.refine_step = r.PositiveNumber(*v, "refine.step");
     if (const toml::node* v = t.get("carry")) c.refine_carry = r.Bool(*v, "refine.carry");
+    if (const toml::node* v = t.get("directions")) {
+      const std::int64_t d = r.Integer(*v, "refine.directions");
+      if (d < 0 || d > 1000) r.Fail("refine.directions", v, "must lie in [0, 1000]");
+      c.refine_directions = static_cast<int>(d);
+    }
+    if (const toml::node* v = t.get("direction_step"))
+      c.refine_direction_step = r.PositiveNumber(*v, "refine.direction_step");
   }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
@@ -656,7 +663,9 @@ std::string ToToml(const StrategyConfig& c) {
   if (c.refine_evaluations > 0)
     o << "[refine]\nevaluations = " << c.refine_evaluations
       << "\nstep = " << Reader::Format(c.refine_step)
-      << "\ncarry = " << (c.refine_carry ? "true" : "false") << "\n\n";
+      << "\ncarry = " << (c.refine_carry ? "true" : "false")
+      << "\ndirections = " << c.refine_directions
+      << "\ndirection_step = " << Reader::Format(c.refine_direction_step) << "\n\n";
   o << "[weights]\n";
   if (c.merge_weights.kind == WeightFunction::Kind::kPower)
     o << "function = \"power\"\nbeta = " << Reader::Format(c.merge_weights.beta) << "\n\n";

@@ -116,7 +116,11 @@ struct StrategyConfig {
   // and first step as a fraction of the motion model's sigma.
   int refine_evaluations = 0;
   double refine_step = 0.25;
-  bool refine_carry = true;      // move the particles with the estimate
+  bool refine_carry = true;  // move the particles with the estimate
+  // Principal axes of the final particle set searched too (PrincipalDirections), and their
+  // first step in standard deviations of the set along them.
+  int refine_directions = 0;
+  double refine_direction_step = 2.0;
   WeightFunction merge_weights;  // re-weighting after a branch merge
   int budget = 0;                // evaluations per frame; 0: as configured
   std::map<std::string, Schedule> schedules;
