@@ -10,21 +10,25 @@
 namespace umbra::estimate {
 namespace {
 
-// Error = sum of squared, per-parameter weighted distances to a hidden optimum: separable, so a
-// compass search must reach it to within its final step.
+// Error = (p - optimum)^T A (p - optimum). A diagonal A makes it separable, so a compass search
+// must reach the optimum to within its final step; an A that couples two parameters makes a
+// narrow valley along which both change together (as a pelvis tilt undone by the lumbar spine
+// and the hips).
 class QuadraticEvaluator : public Evaluator {
  public:
-  QuadraticEvaluator(Eigen::VectorXd optimum, Eigen::VectorXd weights)
-      : optimum_(std::move(optimum)), weights_(std::move(weights)) {}
+  QuadraticEvaluator(Eigen::VectorXd optimum, Eigen::MatrixXd a)
+      : optimum_(std::move(optimum)), a_(std::move(a)) {}
   std::unique_ptr<Scratch> NewScratch() const override { return std::make_unique<Scratch>(); }
   double Error(const Eigen::VectorXd& pose, const body::PartMask&, Scratch&) const override {
     ++calls;
-    return (weights_.array() * (pose - optimum_).array().square()).sum();
+    const Eigen::VectorXd d = pose - optimum_;
+    return d.dot(a_ * d);
   }
   mutable int calls = 0;
 
  private:
-  Eigen::VectorXd optimum_, weights_;
+  Eigen::VectorXd optimum_;
+  Eigen::MatrixXd a_;
 };
 
 class CompassSearchTest : public ::testing::Test {
@@ -51,7 +55,8 @@ class CompassSearchTest : public ::testing::Test {
 
 TEST_F(CompassSearchTest, ReachesTheOptimumOfASeparableError) {
   const Eigen::VectorXd truth = Truth();
-  const QuadraticEvaluator evaluator(truth, Eigen::VectorXd::LinSpaced(set_.size(), 1, 3));
+  const QuadraticEvaluator evaluator(
+      truth, Eigen::VectorXd::LinSpaced(set_.size(), 1, 3).asDiagonal().toDenseMatrix());
   const Eigen::VectorXd sigma = set_.InterFrameSigma(25.0);
   const Eigen::VectorXd start = Perturbed(1.0, 1);
   CompassSearchOptions options;
@@ -90,7 +95,7 @@ TEST_F(CompassSearchTest, NeverWorsensAndKeepsToTheBudgetAndTheLimits) {
 }
 
 TEST_F(CompassSearchTest, ZeroStepsSearchNothing) {
-  const QuadraticEvaluator evaluator(Truth(), Eigen::VectorXd::Ones(set_.size()));
+  const QuadraticEvaluator evaluator(Truth(), Eigen::MatrixXd::Identity(set_.size(), set_.size()));
   const Eigen::VectorXd start = Perturbed(1.0, 2);
   const CompassSearchResult r =
       CompassSearch(evaluator, set_, start, Eigen::VectorXd::Zero(set_.size()));
@@ -99,27 +104,10 @@ TEST_F(CompassSearchTest, ZeroStepsSearchNothing) {
 }
 
 TEST_F(CompassSearchTest, StepsMustMatchTheSet) {
-  const QuadraticEvaluator evaluator(Truth(), Eigen::VectorXd::Ones(set_.size()));
+  const QuadraticEvaluator evaluator(Truth(), Eigen::MatrixXd::Identity(set_.size(), set_.size()));
   EXPECT_DEATH(CompassSearch(evaluator, set_, Truth(), Eigen::VectorXd::Ones(3)),
                "must match the parameter set");
 }
-
-// Error = (p - optimum)^T A (p - optimum) with A coupling two parameters into a narrow valley
-// along which both change together (as a pelvis tilt undone by the lumbar spine and the hips).
-class ValleyEvaluator : public Evaluator {
- public:
-  ValleyEvaluator(Eigen::VectorXd optimum, Eigen::MatrixXd a)
-      : optimum_(std::move(optimum)), a_(std::move(a)) {}
-  std::unique_ptr<Scratch> NewScratch() const override { return std::make_unique<Scratch>(); }
-  double Error(const Eigen::VectorXd& pose, const body::PartMask&, Scratch&) const override {
-    const Eigen::VectorXd d = pose - optimum_;
-    return d.dot(a_ * d);
-  }
-
- private:
-  Eigen::VectorXd optimum_;
-  Eigen::MatrixXd a_;
-};
 
 TEST_F(CompassSearchTest, DirectionsFollowAValleyOfCoupledParameters) {
   const Eigen::VectorXd sigma = set_.InterFrameSigma(25.0);
@@ -136,7 +124,7 @@ TEST_F(CompassSearchTest, DirectionsFollowAValleyOfCoupledParameters) {
   for (int k = 0; k < set_.size(); ++k)
     if (k != i && k != j) a(k, k) = 1 / (sigma[k] * sigma[k] + 1e-300);
   const Eigen::VectorXd truth = Truth();
-  const ValleyEvaluator evaluator(truth, a);
+  const QuadraticEvaluator evaluator(truth, a);
   Eigen::VectorXd start = truth;
   start[i] += 4 * sigma[i];
   start[j] -= 4 * sigma[j];  // four sigma down the valley
