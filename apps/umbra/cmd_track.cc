@@ -42,6 +42,11 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_flag("--refine,!--no-refine", args->options.refine,
                 "Polish each frame's estimate by the strategy's compass search ([refine]; default "
                 "on)");
+  cmd->add_option("--detail", args->options.detail_px,
+                  "Level of detail of the model silhouettes: slices within this many pixels of "
+                  "the band joining their neighbours are not drawn (0 = every slice)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
   cmd->add_flag("--json", global.json, "Print a JSON summary");

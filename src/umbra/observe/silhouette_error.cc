@@ -14,8 +14,8 @@ struct SilhouetteError::ThreadScratch : estimate::Evaluator::Scratch {
 };
 
 SilhouetteError::SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
-                                 const camera::Rig& rig)
-    : model_(&model), set_(&set), rig_(&rig), renderer_(*model.surface().layout) {
+                                 const camera::Rig& rig, float detail_tolerance_px)
+    : model_(&model), set_(&set), rig_(&rig), renderer_(model.surface(), detail_tolerance_px) {
   foreground_.resize(rig.size());
 }
 

@@ -24,9 +24,15 @@ namespace umbra::observe {
 
 class SilhouetteError : public estimate::Evaluator {
  public:
-  // `model`, `set` and `rig` must outlive the evaluator.
+  // The renderer's default level of detail (render/silhouette.h): one pixel. Measured on walk
+  // 07_03 and kick 10_02 (thesis-low3, 80 frames, seeds 1-3) the mean joint error is 16.9 mm
+  // both at one pixel and at full detail, with 15 % more evaluations per second at one pixel.
+  static constexpr float kDefaultDetailTolerancePx = 1.0f;
+
+  // `model`, `set` and `rig` must outlive the evaluator. The model silhouette is drawn within
+  // `detail_tolerance_px` of the full surface (0 = every slice); InputError when negative.
   SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
-                  const camera::Rig& rig);
+                  const camera::Rig& rig, float detail_tolerance_px = kDefaultDetailTolerancePx);
 
   // The observation of one frame: a foreground mask per camera (in rig order) and optionally
   // masks of blocked pixels (set = ignored). Throws InputError when a count or size differs

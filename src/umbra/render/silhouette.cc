@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "umbra/util/error.h"
 
@@ -109,13 +111,29 @@ void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& 
                     out);
 }
 
-SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
+SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) { BuildRuns(layout); }
+
+SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px) {
+  if (!std::isfinite(tolerance_px) || tolerance_px < 0)
+    throw InputError(
+        "renderer", "detail_tolerance_px",
+        "expected a non-negative number of pixels, got " + std::to_string(tolerance_px));
+  UMBRA_CHECK(mesh.layout != nullptr, "a surface mesh without its template");
+  BuildRuns(*mesh.layout);
+  tolerance_px_ = tolerance_px;
+  // Levels an octave apart: a part is drawn at most twice as finely as its depth requires.
+  if (tolerance_px > 0)
+    for (float mm = 1.0f; mm <= 128.0f; mm *= 2.0f) AddLevel(mesh, mm);
+}
+
+void SilhouetteRenderer::BuildRuns(const body::SurfaceTemplate& layout) {
   const auto& vertex_slice = layout.vertex_slice();
+  Level full{0.0f, {}, {}};
   for (int part = 0; part < body::kNumParts; ++part) {
     const int first = layout.part_first_vertex(part);
     const int count = layout.part_num_vertices(part);
     part_runs_[part].first = static_cast<int>(runs_.size());
-    part_pieces_[part].first = static_cast<int>(pieces_.size());
+    full.part_pieces[part].first = static_cast<int>(full.pieces.size());
     if (count > 0) {
       // The part's vertices: bottom cap, the rings in slice order (a slice's ring vertices are
       // contiguous), top cap (surface.h).
@@ -135,12 +153,68 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceTemplate& layout) {
       const int first_ring = part_runs_[part].first + 1;
       const int last_ring = static_cast<int>(runs_.size()) - 2;
       for (int r = first_ring; r < last_ring; ++r)
-        pieces_.push_back(
+        full.pieces.push_back(
             {part, r, r + 1, r == first_ring ? r - 1 : -1, r + 1 == last_ring ? r + 2 : -1});
     }
     part_runs_[part].second = static_cast<int>(runs_.size());
-    part_pieces_[part].second = static_cast<int>(pieces_.size());
+    full.part_pieces[part].second = static_cast<int>(full.pieces.size());
   }
+  levels_ = {std::move(full)};
+}
+
+void SilhouetteRenderer::AddLevel(const body::SurfaceMesh& mesh, float tolerance_mm) {
+  const auto& v = mesh.local_vertices;
+  auto centre = [&](const Run& run) {
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (int k = 0; k < run.num_vertices; ++k) c += v[run.first_vertex + k];
+    return Eigen::Vector3f(c / static_cast<float>(run.num_vertices));
+  };
+  // Whether the rings strictly between a and b lie within the tolerance of the band from a to b:
+  // each vertex against the straight interpolation of its counterparts on a and b, at the
+  // ring's position along the band (the hull of a and b holds that interpolation).
+  auto band_fits = [&](int a, int b) {
+    const Run &ra = runs_[a], &rb = runs_[b];
+    if (ra.num_vertices != rb.num_vertices) return false;
+    const Eigen::Vector3f ca = centre(ra), axis = centre(rb) - ca;
+    const float length2 = axis.squaredNorm();
+    if (length2 <= 0) return false;
+    for (int k = a + 1; k < b; ++k) {
+      const Run& rk = runs_[k];
+      if (rk.num_vertices != ra.num_vertices) return false;
+      const float t = (centre(rk) - ca).dot(axis) / length2;
+      for (int j = 0; j < rk.num_vertices; ++j) {
+        const Eigen::Vector3f band = (1 - t) * v[ra.first_vertex + j] + t * v[rb.first_vertex + j];
+        if ((v[rk.first_vertex + j] - band).norm() > tolerance_mm) return false;
+      }
+    }
+    return true;
+  };
+  // How far a cap vertex sticks out beyond its end ring, along the part's axis there.
+  auto cap_protrusion = [&](int cap, int end_ring, int inner_ring) {
+    const Eigen::Vector3f e = centre(runs_[end_ring]);
+    const Eigen::Vector3f axis = (e - centre(runs_[inner_ring])).normalized();
+    return (v[runs_[cap].first_vertex] - e).dot(axis);
+  };
+  Level level{tolerance_mm, {}, {}};
+  for (int part = 0; part < body::kNumParts; ++part) {
+    level.part_pieces[part].first = static_cast<int>(level.pieces.size());
+    const auto [first_run, end_run] = part_runs_[part];
+    if (first_run < end_run) {
+      const int first_ring = first_run + 1, last_ring = end_run - 2;
+      const bool cap_a = cap_protrusion(first_run, first_ring, first_ring + 1) > tolerance_mm;
+      const bool cap_b = cap_protrusion(end_run - 1, last_ring, last_ring - 1) > tolerance_mm;
+      // Greedy: each piece reaches as far as the band still fits.
+      for (int a = first_ring; a < last_ring;) {
+        int b = a + 1;
+        while (b < last_ring && band_fits(a, b + 1)) ++b;
+        level.pieces.push_back({part, a, b, a == first_ring && cap_a ? first_run : -1,
+                                b == last_ring && cap_b ? end_run - 1 : -1});
+        a = b;
+      }
+    }
+    level.part_pieces[part].second = static_cast<int>(level.pieces.size());
+  }
+  levels_.push_back(std::move(level));
 }
 
 namespace {
@@ -333,6 +407,7 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
   camera.ProjectMany(world_vertices[v0].data(), v1 - v0,
                      reinterpret_cast<float*>(scratch.uv.data() + v0), scratch.depth.data() + v0);
   // Per run: orientation, centre and whether it is in front of the camera.
+  float nearest = std::numeric_limits<float>::max();
   if (scratch.runs.size() < static_cast<size_t>(end_run - first_run))
     scratch.runs.resize(end_run - first_run);
   for (int r = first_run; r < end_run; ++r) {
@@ -349,12 +424,18 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
       sx += p[k].x;
       sy += p[k].y;
       visible &= depth[k] > kNearMm;
+      nearest = std::min(nearest, depth[k]);
     }
     const float inv = 1.0f / static_cast<float>(m);
     info = {p, m, area >= 0, visible, sx * inv, sy * inv};
   }
-  for (int i = part_pieces_[part].first; i < part_pieces_[part].second; ++i) {
-    const Piece& piece = pieces_[i];
+  // The level of detail of the part's nearest vertex (a pixel there is nearest / f mm wide).
+  const Level& level =
+      levels_[levels_.size() == 1
+                  ? 0
+                  : LevelAt(nearest / static_cast<float>(std::max(camera.fx(), camera.fy())))];
+  for (int i = level.part_pieces[part].first; i < level.part_pieces[part].second; ++i) {
+    const Piece& piece = level.pieces[i];
     ProjectedRunInfo a = scratch.runs[piece.run_a - first_run];
     ProjectedRunInfo b = scratch.runs[piece.run_b - first_run];
     // A cap joins its ring first; the hull of the two is convex, counter-clockwise.

@@ -5,6 +5,12 @@
 // small triangles (DESIGN.md, "the hot path"). Within a part, neighbouring slices are close
 // enough that their hull follows the surface to within a pixel or two at tracking resolutions.
 // Partial models draw only the parts in a PartMask.
+//
+// Level of detail: a renderer built for a subject's mesh with a pixel tolerance lets a piece
+// span several slices when the slices between lie within that tolerance of the straight band
+// joining its end rings, judged per part and camera at the part's depth (a head 4 m from a
+// 384x288 camera is about 20 pixels tall; its seven slices are not all visible there). Caps
+// that stick out less than the tolerance are left off too. At tolerance 0 every slice is drawn.
 #pragma once
 
 #include <Eigen/Core>
@@ -55,7 +61,11 @@ struct PartSpanCache {
 
 class SilhouetteRenderer {
  public:
+  // Draws every slice of the template's parts.
   explicit SilhouetteRenderer(const body::SurfaceTemplate& layout = body::SurfaceTemplate::Get());
+  // Draws `mesh` (a subject's surface) with the level of detail of `tolerance_px` (see the file
+  // comment; 0 = every slice). Throws InputError when the tolerance is negative or not finite.
+  SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px);
 
   // Renders the parts in `parts` of the posed surface `world_vertices` (PoseState::WorldVertices)
   // into `out`, which is reset to the camera's image size and normalized on return. Pieces
@@ -69,8 +79,13 @@ class SilhouetteRenderer {
                     const body::PartMask& parts, PartSpanCache& cache, RenderScratch& scratch,
                     image::RowSpans* out) const;
 
-  // Number of convex pieces of the whole model.
-  int num_pieces() const { return static_cast<int>(pieces_.size()); }
+  // Number of convex pieces of the whole model at full detail, and at the level of detail of a
+  // subject `depth_mm` from a camera with focal length `focal_px`.
+  int num_pieces() const { return static_cast<int>(levels_[0].pieces.size()); }
+  int num_pieces(double depth_mm, double focal_px) const {
+    return static_cast<int>(
+        levels_[LevelAt(static_cast<float>(depth_mm / focal_px))].pieces.size());
+  }
 
  private:
   // A run of the surface's vertices: a ring (a planar convex polygon in cyclic order, whose
@@ -86,13 +101,31 @@ class SilhouetteRenderer {
     int run_a, run_b;
     int cap_a, cap_b;
   };
+  // The pieces of one level of detail: each approximates the surface within `tolerance_mm`.
+  struct Level {
+    float tolerance_mm;
+    std::vector<Piece> pieces;
+    std::array<std::pair<int, int>, body::kNumParts> part_pieces{};  // [first, end) into pieces
+  };
+  // Splits the template's vertices into runs; the pieces of level 0 join neighbouring rings.
+  void BuildRuns(const body::SurfaceTemplate& layout);
+  // Adds the level that approximates `mesh` within `tolerance_mm`.
+  void AddLevel(const body::SurfaceMesh& mesh, float tolerance_mm);
+  // The coarsest level whose tolerance is at most tolerance_px_ pixels of `mm_per_px`.
+  int LevelAt(float mm_per_px) const {
+    int level = 0;
+    while (level + 1 < static_cast<int>(levels_.size()) &&
+           levels_[level + 1].tolerance_mm <= tolerance_px_ * mm_per_px)
+      ++level;
+    return level;
+  }
   // Projects and rasterises one part into `out` (not normalized).
   void RenderPart(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
                   int part, RenderScratch& scratch, image::RowSpans* out) const;
   std::vector<Run> runs_;
-  std::vector<Piece> pieces_;
-  std::array<std::pair<int, int>, body::kNumParts> part_runs_{};    // [first, end) into runs_
-  std::array<std::pair<int, int>, body::kNumParts> part_pieces_{};  // [first, end) into pieces_
+  std::array<std::pair<int, int>, body::kNumParts> part_runs_{};  // [first, end) into runs_
+  std::vector<Level> levels_;  // finest first; levels_[0] draws every ring
+  float tolerance_px_ = 0;
 };
 
 // Fills the convex polygon `hull` (counter-clockwise or clockwise) into `out`: the pixels whose

@@ -242,6 +242,72 @@ TEST_F(BodySilhouette, CachedRenderingEqualsFullRendering) {
   }
 }
 
+// Rows of a RowSpans as an 8-bit mask (255 = set).
+cv::Mat ToMat(const image::RowSpans& spans) {
+  cv::Mat m = cv::Mat::zeros(spans.height(), spans.width(), CV_8U);
+  for (int y = std::max(spans.ymin(), 0); y <= spans.ymax(); ++y)
+    for (const auto& s : spans.Row(y)) m.row(y).colRange(s.x0, s.x1).setTo(255);
+  return m;
+}
+
+TEST_F(BodySilhouette, DetailToleranceZeroDrawsEverySlice) {
+  const SilhouetteRenderer exact(model_.surface(), 0.0f);
+  EXPECT_EQ(exact.num_pieces(4000, 400), renderer_.num_pieces());
+  image::RowSpans a, b;
+  renderer_.Render(camera_, state_.WorldVertices(), body::PartMask().set(), scratch_, &a);
+  exact.Render(camera_, state_.WorldVertices(), body::PartMask().set(), scratch_, &b);
+  EXPECT_EQ(cv::countNonZero(ToMat(a) != ToMat(b)), 0);
+}
+
+TEST_F(BodySilhouette, CoarserDetailWithFewerPiecesFurtherAway) {
+  const SilhouetteRenderer coarse(model_.surface(), 1.0f);
+  int previous = coarse.num_pieces(1.0, 1000.0);  // 1 um per pixel: every slice
+  EXPECT_EQ(previous, renderer_.num_pieces());
+  for (double depth = 1000; depth <= 64000; depth *= 2) {
+    const int pieces = coarse.num_pieces(depth, 400.0);
+    EXPECT_LE(pieces, previous) << depth;
+    previous = pieces;
+  }
+  EXPECT_LT(previous, renderer_.num_pieces() / 2);
+  // Every part keeps at least one piece.
+  EXPECT_GE(previous, 24);
+}
+
+// A slice left out lies within the tolerance (in mm at the part's nearest vertex) of the band
+// drawn instead, so every pixel that one silhouette has and the other lacks lies within the
+// tolerance of the other, in pixels: a displacement d at depth z projects to at most d f / z
+// times sqrt(1 + tan^2) of the angle off the optical axis (here tan <= 0.6, the corner of
+// 384x288 at f = 400), plus one pixel for sampling at pixel centres.
+TEST_F(BodySilhouette, CoarseDetailStaysWithinItsTolerance) {
+  image::RowSpans full_spans, coarse_spans;
+  renderer_.Render(camera_, state_.WorldVertices(), body::PartMask().set(), scratch_, &full_spans);
+  const cv::Mat full = ToMat(full_spans);
+  cv::Mat to_full;  // distance of each pixel to the nearest pixel of the full silhouette
+  cv::distanceTransform(255 - full, to_full, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  for (const float tolerance_px : {0.5f, 1.0f, 2.0f, 4.0f}) {
+    const SilhouetteRenderer coarse(model_.surface(), tolerance_px);
+    coarse.Render(camera_, state_.WorldVertices(), body::PartMask().set(), scratch_, &coarse_spans);
+    const cv::Mat c = ToMat(coarse_spans);
+    cv::Mat to_coarse;
+    cv::distanceTransform(255 - c, to_coarse, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    const double bound = tolerance_px * std::sqrt(1.0 + 0.6 * 0.6) + 1.0;
+    double worst = 0;
+    int differing = 0;
+    for (int y = 0; y < full.rows; ++y)
+      for (int x = 0; x < full.cols; ++x) {
+        const bool f = full.at<uchar>(y, x) != 0, k = c.at<uchar>(y, x) != 0;
+        if (f == k) continue;
+        ++differing;
+        worst = std::max<double>(worst, f ? to_coarse.at<float>(y, x) : to_full.at<float>(y, x));
+      }
+    EXPECT_LE(worst, bound) << tolerance_px << " px, " << differing << " pixels differ";
+    if (tolerance_px >= 1.0f) {
+      EXPECT_LT(coarse.num_pieces(4000, 400), renderer_.num_pieces()) << tolerance_px;
+      EXPECT_GT(differing, 0) << tolerance_px;
+    }
+  }
+}
+
 TEST_F(BodySilhouette, PiecesBehindTheCameraAreSkipped) {
   const camera::Camera inside =
       camera::Camera::LookAt("in", 100, 100, 50, {0, 0, 1000}, {1000, 0, 1000}, {0, 0, 1});

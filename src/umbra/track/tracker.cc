@@ -126,6 +126,7 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   j["seed"] = o.seed;
   j["budget"] = o.budget;
   j["refine"] = o.refine;
+  j["detail_px"] = o.detail_px;
   return j;
 }
 
@@ -264,7 +265,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     options.threads);
   const body::BodyModel model(motion.shape);
-  observe::SilhouetteError evaluator(model, set, rig);
+  observe::SilhouetteError evaluator(model, set, rig, options.detail_px);
   auto source = io::OpenFrameSource(capture, stream);
   io::JointTrackWriter joints(out / "joints.csv", io::UmbraJointNames(), /*append=*/true);
   std::ofstream stats(out / "stats.csv", std::ios::app);

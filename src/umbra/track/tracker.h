@@ -20,6 +20,7 @@
 
 #include "umbra/estimate/estimator.h"
 #include "umbra/io/capture.h"
+#include "umbra/observe/silhouette_error.h"
 
 namespace umbra::track {
 
@@ -33,6 +34,8 @@ struct TrackOptions {
   std::uint64_t seed = 1;
   int budget = 0;      // > 0: evaluations per frame (EstimatorOptions::budget)
   bool refine = true;  // false: skip the strategy's [refine] polish (EstimatorOptions::refine)
+  // Level of detail of the model silhouettes, pixels (observe::SilhouetteError; 0 = full).
+  float detail_px = observe::SilhouetteError::kDefaultDetailTolerancePx;
   bool resume = false;
 };
 
