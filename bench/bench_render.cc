@@ -1,10 +1,12 @@
 // The hot path (DESIGN.md): render one particle's silhouette and compare it with the observed
-// foreground, per camera.
+// foreground, per camera, as observe::SilhouetteError does: at the default level of detail, the
+// pieces' overlapping spans counted by their union against the foreground's bit planes.
 #include <benchmark/benchmark.h>
 
 #include <random>
 
 #include "umbra/image/foreground_index.h"
+#include "umbra/observe/silhouette_error.h"
 #include "umbra/render/silhouette.h"
 
 namespace umbra::render {
@@ -19,7 +21,8 @@ struct Scene {
 
   Scene(int width, int height)
       : camera(camera::Camera::LookAt("c", width, height, 1.2 * width, {3500, 1200, 1300},
-                                      {0, 0, 950}, {0, 0, 1})) {
+                                      {0, 0, 950}, {0, 0, 1})),
+        renderer(model.surface(), observe::SilhouetteError::kDefaultDetailTolerancePx) {
     body::PoseAngles a;
     a.root_translation = {0, 0, 1000};
     a.rotation[body::kUSL][1] = 0.6;
@@ -54,12 +57,13 @@ void BM_RenderAndCompare(benchmark::State& state) {
   }
   RenderScratch scratch;
   image::RowSpans spans;
+  image::UnionScratch bits;
   int64_t error = 0, total = 0;
   size_t i = 0;
   for (auto _ : state) {
     scene.renderer.Render(scene.camera, poses[i++ % poses.size()], body::PartMask().set(), scratch,
-                          &spans);
-    error = image::XorCount(spans, scene.foreground);
+                          &spans, /*normalize=*/false);
+    error = image::CountShapeOfUnion(spans, scene.foreground, bits).Xor();
     total += error;
     benchmark::DoNotOptimize(error);
   }

@@ -12,7 +12,7 @@ umbra_add_test(umbra_image_test
 # Bit-packed rows count pixels with popcount; without -mpopcnt GCC calls a slow libgcc routine.
 # Every x86-64 CPU since 2008 (x86-64-v2) has the instruction.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(bit_mask.cc PROPERTIES COMPILE_OPTIONS "-mpopcnt")
+  set_source_files_properties(bit_mask.cc foreground_index.cc PROPERTIES COMPILE_OPTIONS "-mpopcnt")
 endif()
 
 # RowSpans::Normalize and AddRowCrossings are on the hot path of every particle.

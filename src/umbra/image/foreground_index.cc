@@ -1,5 +1,7 @@
 #include "umbra/image/foreground_index.h"
 
+#include <algorithm>
+#include <bit>
 #include <string>
 
 #include "umbra/util/error.h"
@@ -58,6 +60,23 @@ void ForegroundIndex::Build(const Mask& foreground) {
                         [row](int x, int c) { row[x] = static_cast<uint16_t>(c); });
   }
   count_unblocked_ = count_;
+  BuildBitPlanes(foreground, nullptr);
+}
+
+void ForegroundIndex::BuildBitPlanes(const Mask& f_not_b, const Mask* not_b) {
+  words_ = (width_ + 63) / 64;
+  const size_t size = static_cast<size_t>(words_) * static_cast<size_t>(height_);
+  f_bits_.assign(size, 0);
+  not_b_bits_.clear();
+  if (not_b) not_b_bits_.assign(size, 0);
+  auto paint = [this](const Mask& m, std::vector<uint64_t>& bits) {
+    for (int y = 0; y < height_; ++y)
+      for (const Span& s : m.Row(y))
+        for (int x = s.x0; x < s.x1; ++x)
+          bits[static_cast<size_t>(y) * words_ + x / 64] |= uint64_t{1} << (x % 64);
+  };
+  paint(f_not_b, f_bits_);
+  if (not_b) paint(*not_b, not_b_bits_);
 }
 
 void ForegroundIndex::Build(const Mask& foreground, const Mask& blocked) {
@@ -75,6 +94,7 @@ void ForegroundIndex::Build(const Mask& foreground, const Mask& blocked) {
     PrefixRow(not_b.Row(y), width_,
               [row](int x, int c) { row[x].not_b = static_cast<uint16_t>(c); });
   }
+  BuildBitPlanes(f_not_b, &not_b);
 }
 
 ShapeCounts CountShape(const RowSpans& p, const ForegroundIndex& f) {
@@ -107,6 +127,63 @@ ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f) {
       const Span s = spans[i];
       c.p += row[s.x1].not_b - row[s.x0].not_b;
       c.pf += row[s.x1].f_not_b - row[s.x0].f_not_b;
+    }
+  }
+  return c;
+}
+
+ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f, UnionScratch& scratch) {
+  if (p.width() != f.width() || p.height() != f.height()) {
+    throw InputError("spans", "",
+                     "sizes " + std::to_string(p.width()) + "x" + std::to_string(p.height()) +
+                         " and " + std::to_string(f.width()) + "x" + std::to_string(f.height()) +
+                         " differ");
+  }
+  ShapeCounts c;
+  c.f = f.count_unblocked_;
+  if (p.raw_.empty()) return c;
+  const int words = f.words_;
+  if (scratch.words_ != words || scratch.bits_.size() < f.f_bits_.size()) {
+    scratch.words_ = words;
+    scratch.bits_.assign(f.f_bits_.size(), 0);
+  }
+  uint64_t* bits = scratch.bits_.data();
+  // Paint: OR each span's bits into its row; spans are clipped and non-empty (RowSpans::Add).
+  int w_min = words, w_max = -1;
+  for (const auto& e : p.raw_) {
+    uint64_t* row = bits + static_cast<size_t>(e.y) * words;
+    const int x0 = e.span.x0, x1 = e.span.x1 - 1;  // inclusive
+    const int w0 = x0 >> 6, w1 = x1 >> 6;
+    const uint64_t first = ~uint64_t{0} << (x0 & 63), last = ~uint64_t{0} >> (63 - (x1 & 63));
+    w_min = std::min(w_min, w0);
+    w_max = std::max(w_max, w1);
+    if (w0 == w1) {
+      row[w0] |= first & last;
+      continue;
+    }
+    row[w0] |= first;
+    for (int w = w0 + 1; w < w1; ++w) row[w] = ~uint64_t{0};
+    row[w1] |= last;
+  }
+  // Count and clear the rectangle painted.
+  const bool blocked = !f.not_b_bits_.empty();
+  for (int y = p.ymin_; y <= p.ymax_; ++y) {
+    const size_t at = static_cast<size_t>(y) * words;
+    uint64_t* row = bits + at;
+    const uint64_t* fb = f.f_bits_.data() + at;
+    if (blocked) {
+      const uint64_t* nb = f.not_b_bits_.data() + at;
+      for (int w = w_min; w <= w_max; ++w) {
+        c.p += std::popcount(row[w] & nb[w]);
+        c.pf += std::popcount(row[w] & fb[w]);
+        row[w] = 0;
+      }
+    } else {
+      for (int w = w_min; w <= w_max; ++w) {
+        c.p += std::popcount(row[w]);
+        c.pf += std::popcount(row[w] & fb[w]);
+        row[w] = 0;
+      }
     }
   }
   return c;

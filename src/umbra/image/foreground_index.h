@@ -9,7 +9,13 @@
 // counts of F AND NOT B and of NOT B. B is "set = ignored": the thesis's blocking layer I_B
 // (set = processed, Eq. 5.5-5.6) is NOT(B).
 //
-// Memory: 2 bytes per pixel for F, 4 more with B. Widths above 65535 are rejected.
+// The estimators' hot path skips RowSpans::Normalize: CountShapeOfUnion paints the raw,
+// overlapping spans of the convex pieces into bit-packed rows and counts with popcount against
+// bit planes of F (and of NOT B), which the index keeps too; painting is order-independent, so
+// no per-row sort and merge is needed.
+//
+// Memory: 2 bytes per pixel for F, 4 more with B, and 1 or 2 bits. Widths above 65535 are
+// rejected.
 // A built index is read-only: share one per camera between threads, each with its own RowSpans.
 // Measured (bench/bench_mask.cc): XorCount of a person-sized silhouette takes 0.2 / 0.32 /
 // 0.84 us at 384x288 / 640x480 / 1920x1080 (143 / 239 / 539 spans); Build 38 / 98 / 630 us.
@@ -38,6 +44,18 @@ struct ShapeCounts {
     f += o.f;
     return *this;
   }
+};
+
+// Per-thread bit rows for CountShapeOfUnion: all zero between calls.
+class UnionScratch {
+ public:
+  UnionScratch() = default;
+
+ private:
+  friend ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f,
+                                       UnionScratch& scratch);
+  std::vector<uint64_t> bits_;
+  int words_ = 0;
 };
 
 class ForegroundIndex {
@@ -78,6 +96,9 @@ class ForegroundIndex {
  private:
   friend ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f);
   friend ShapeCounts CountShape(const RowSpans& p, const ForegroundIndex& f);
+  friend ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f,
+                                       UnionScratch& scratch);
+  void BuildBitPlanes(const Mask& f_not_b, const Mask* not_b);
 
   // Both prefix counts of the restricted error side by side: one cache line per lookup.
   struct Prefix2 {
@@ -93,6 +114,9 @@ class ForegroundIndex {
   int64_t count_unblocked_ = 0;
   std::vector<uint16_t> f_;
   std::vector<Prefix2> u_;
+  // Bit planes (64 pixels a word, words_ per row): F AND NOT B, and NOT B (empty without B).
+  int words_ = 0;
+  std::vector<uint64_t> f_bits_, not_b_bits_;
 };
 
 // COUNT(P), COUNT(P AND F), COUNT(F) over the whole image. `p` must be normalized and have the
@@ -100,6 +124,10 @@ class ForegroundIndex {
 ShapeCounts CountShape(const RowSpans& p, const ForegroundIndex& f);
 // The same restricted to pixels outside B (equal to CountShape when f has no B).
 ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f);
+
+// CountShapeUnblocked of the union of the spans added to `p`, normalized or not (overlapping
+// spans count once). O(spans + rows x words spanned), no sort. `p` must have the size of `f`.
+ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f, UnionScratch& scratch);
 
 // Eq. 4.26 for one camera: COUNT(XOR(P, F)).
 inline int64_t XorCount(const RowSpans& p, const ForegroundIndex& f) {

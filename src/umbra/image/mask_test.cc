@@ -537,6 +537,7 @@ TEST(ForegroundIndexTest, XorCountMatchesBruteForce) {
   Rng rng(13);
   RowSpans spans;
   ForegroundIndex idx;  // rebuilt in place for every trial
+  UnionScratch bits;    // shared by every trial: left all zero by each count
   for (Size s : kSizes) {
     for (int trial = 0; trial < 6; ++trial) {
       const cv::Mat f = RandomBlobs(s.w, s.h, rng), b = RandomBlobs(s.w, s.h, rng, 2);
@@ -550,11 +551,14 @@ TEST(ForegroundIndexTest, XorCountMatchesBruteForce) {
         if (y < 0 || y >= s.h) continue;
         for (int x = std::max(0, x0); x < std::min(s.w, x1); ++x) p.at<uint8_t>(y, x) = 1;
       }
-      spans.Normalize();
       const Mask mf = Mask::FromMat(f), mb = Mask::FromMat(b), mp = Mask::FromMat(p);
-
-      idx.Build(mf);
       const int64_t ref = BruteXor(p, f, nullptr);
+      idx.Build(mf);
+      // The union count of the raw, overlapping spans, before and after Normalize.
+      EXPECT_EQ(CountShapeOfUnion(spans, idx, bits).Xor(), ref);
+      spans.Normalize();
+      EXPECT_EQ(CountShapeOfUnion(spans, idx, bits).Xor(), ref);
+
       EXPECT_EQ(XorCount(spans, idx), ref);  // Eq. 4.26
       EXPECT_EQ(CountXor(mp, mf), ref);
       EXPECT_EQ(XorCountUnblocked(spans, idx), ref);  // no B: same
@@ -573,6 +577,10 @@ TEST(ForegroundIndexTest, XorCountMatchesBruteForce) {
       const ShapeCounts cb = CountShapeUnblocked(spans, idx);
       EXPECT_EQ(cb.p, CountAnd(mp, ib));
       EXPECT_EQ(cb.f, CountAnd(mf, ib));
+      const ShapeCounts ub = CountShapeOfUnion(spans, idx, bits);
+      EXPECT_EQ(ub.p, cb.p);
+      EXPECT_EQ(ub.pf, cb.pf);
+      EXPECT_EQ(ub.f, cb.f);
     }
   }
 }

@@ -21,6 +21,7 @@ namespace umbra::image {
 
 struct ShapeCounts;
 class ForegroundIndex;
+class UnionScratch;
 
 class RowSpans {
  public:
@@ -94,6 +95,8 @@ class RowSpans {
  private:
   friend ShapeCounts CountShape(const RowSpans& p, const ForegroundIndex& f);
   friend ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f);
+  friend ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f,
+                                       UnionScratch& scratch);
 
   struct Entry {
     int32_t y;

@@ -9,6 +9,7 @@ struct SilhouetteError::ThreadScratch : estimate::Evaluator::Scratch {
   explicit ThreadScratch(const body::BodyModel& model) : state(model) {}
   body::PoseState state;  // caches the last pose: consecutive particles share most parts
   std::vector<render::PartSpanCache> caches;  // per camera: spans of unchanged parts
+  std::vector<image::UnionScratch> unions;    // per camera: bit rows for the union count
   render::RenderScratch render;
   image::RowSpans spans;
 };
@@ -51,11 +52,15 @@ double SilhouetteError::Error(const Eigen::VectorXd& pose, const body::PartMask&
                               Scratch& scratch) const {
   auto& s = static_cast<ThreadScratch&>(scratch);
   s.state.Update(set_->ToAngles(pose));
-  if (s.caches.size() != rig_->size()) s.caches.resize(rig_->size());
+  if (s.caches.size() != rig_->size()) {
+    s.caches.resize(rig_->size());
+    s.unions.resize(rig_->size());
+  }
   int64_t error = 0;
   for (size_t c = 0; c < rig_->size(); ++c) {
-    renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans);
-    error += image::XorCountUnblocked(s.spans, foreground_[c]);  // Eq. 4.26
+    renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans,
+                           /*normalize=*/false);
+    error += image::CountShapeOfUnion(s.spans, foreground_[c], s.unions[c]).Xor();  // Eq. 4.26
   }
   return static_cast<double>(error);
 }

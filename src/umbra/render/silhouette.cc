@@ -458,16 +458,17 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
 void SilhouetteRenderer::Render(const camera::Camera& camera,
                                 const std::vector<Eigen::Vector3f>& world_vertices,
                                 const body::PartMask& parts, RenderScratch& scratch,
-                                image::RowSpans* out) const {
+                                image::RowSpans* out, bool normalize) const {
   out->Reset(camera.width(), camera.height());
   for (int part = 0; part < body::kNumParts; ++part)
     if (parts.test(part)) RenderPart(camera, world_vertices, part, scratch, out);
-  out->Normalize();
+  if (normalize) out->Normalize();
 }
 
 void SilhouetteRenderer::RenderCached(const camera::Camera& camera, body::PoseState& state,
                                       const body::PartMask& parts, PartSpanCache& cache,
-                                      RenderScratch& scratch, image::RowSpans* out) const {
+                                      RenderScratch& scratch, image::RowSpans* out,
+                                      bool normalize) const {
   if (cache.state != &state || cache.spans[0].width() != camera.width() ||
       cache.spans[0].height() != camera.height()) {
     cache.state = &state;
@@ -488,7 +489,7 @@ void SilhouetteRenderer::RenderCached(const camera::Camera& camera, body::PoseSt
     }
     out->Append(cache.spans[part]);
   }
-  out->Normalize();
+  if (normalize) out->Normalize();
 }
 
 }  // namespace umbra::render

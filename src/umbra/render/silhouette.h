@@ -68,16 +68,20 @@ class SilhouetteRenderer {
   SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px);
 
   // Renders the parts in `parts` of the posed surface `world_vertices` (PoseState::WorldVertices)
-  // into `out`, which is reset to the camera's image size and normalized on return. Pieces
-  // with a vertex closer than 10 mm to the camera plane are skipped (no body is that close).
+  // into `out`, which is reset to the camera's image size and normalized on return (unless
+  // `normalize` is false, see RenderCached). Pieces with a vertex closer than 10 mm to the
+  // camera plane are skipped (no body is that close).
   void Render(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& world_vertices,
-              const body::PartMask& parts, RenderScratch& scratch, image::RowSpans* out) const;
+              const body::PartMask& parts, RenderScratch& scratch, image::RowSpans* out,
+              bool normalize = true) const;
 
   // As Render, re-using `cache` for the parts whose frames did not change since the last call
-  // with the same `state` (the caching of 3.3.3 carried on to projections and spans).
+  // with the same `state` (the caching of 3.3.3 carried on to projections and spans). With
+  // `normalize` false, `out` holds the pieces' overlapping spans as drawn (for
+  // image::CountShapeOfUnion, which needs no Normalize).
   void RenderCached(const camera::Camera& camera, body::PoseState& state,
                     const body::PartMask& parts, PartSpanCache& cache, RenderScratch& scratch,
-                    image::RowSpans* out) const;
+                    image::RowSpans* out, bool normalize = true) const;
 
   // Number of convex pieces of the whole model at full detail, and at the level of detail of a
   // subject `depth_mm` from a camera with focal length `focal_px`.
