@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +17,19 @@ struct GlobalOptions {
 };
 
 using Runner = std::function<int()>;
+
+// A finite number >= 0. CLI11's NonNegativeNumber reports its range with the largest double
+// printed in full, and "not in range" also for text that is no number at all.
+inline CLI::Validator NonNegative() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(value, v) || !std::isfinite(v) || v < 0)
+          return "expected a finite number >= 0, got '" + value + "'";
+        return {};
+      },
+      "NUMBER >= 0");
+}
 
 // Each returns the subcommand's runner; `global` outlives the run.
 Runner AddModelCommands(CLI::App& app, GlobalOptions& global);

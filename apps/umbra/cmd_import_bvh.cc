@@ -31,7 +31,7 @@ Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--fps", args->fps, "Output frame rate (0 keeps the file's)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--out", args->out, "Output motion file (JSON)")->required();
   cmd->add_option("--joints", args->joints,
                   "Joints CSV of the fitted motion (default: <out without .json>.joints.csv)");
@@ -39,9 +39,8 @@ Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global) {
                   "Also write the BVH joints used as targets (umbra frame, mm) as CSV");
   cmd->add_option("--unit-mm", args->unit_mm,
                   "Millimetres per BVH unit (default: fitted to the mean male size)")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--start", args->start, "First frame (after resampling)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
+  cmd->add_option("--start", args->start, "First frame (after resampling)")->check(NonNegative());
   cmd->add_option("--frames", args->frames, "Number of frames (default: all)");
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");

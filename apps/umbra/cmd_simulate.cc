@@ -64,8 +64,7 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Output capture folder")->required();
   cmd->add_option("--frames", o.frames, "Number of frames (default: all; builtin: one cycle)");
-  cmd->add_option("--start", o.start, "First frame of the resampled motion")
-      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--start", o.start, "First frame of the resampled motion")->check(NonNegative());
   cmd->add_option("--fps", o.fps, "Frame rate (BVH files are resampled)")->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of every random choice")->capture_default_str();
   cmd->add_option("--subject", o.subject,

@@ -34,11 +34,11 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Cameras to use (e.g. to hold one out), by name")
       ->delimiter(',');
   cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
   cmd->add_option("--budget", args->options.budget,
                   "Particle evaluations per frame (scales the strategy's particle counts)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_flag("--refine,!--no-refine", args->options.refine,
                 "Polish each frame's estimate by the strategy's compass search ([refine]; default "
                 "on)");
@@ -46,7 +46,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Level of detail of the model silhouettes: slices within this many pixels of "
                   "the band joining their neighbours are not drawn (0 = every slice)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(NonNegative());
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
   cmd->add_flag("--json", global.json, "Print a JSON summary");
