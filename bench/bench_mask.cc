@@ -153,6 +153,34 @@ void BM_SpansNormalize(benchmark::State& state) {
   state.counters["added"] = static_cast<double>(raw.size());
 }
 
+// The same overlapping spans counted by their union in bit rows, without Normalize (the
+// evaluator's hot path, CountShapeOfUnion).
+void BM_SpansUnionCount(benchmark::State& state) {
+  const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
+  RowSpans pieces(w, h);
+  RenderPerson(w, h, 1.5, pieces);
+  const double cy = h / 2.0, ay = h / 4.0;
+  const int top = static_cast<int>(cy - ay), third = (static_cast<int>(cy + ay) + 1 - top) / 3;
+  RowSpans p(w, h);
+  for (int y = pieces.ymin(); y <= pieces.ymax(); ++y) {
+    for (const Span& sp : pieces.Row(y)) {
+      p.Add(y, sp.x0, sp.x1);
+      if (y >= top + third - 2 && y < top + third + 2) p.Add(y, sp.x0, sp.x1);
+      if (y >= top + 2 * third - 2 && y < top + 2 * third + 2) p.Add(y, sp.x0, sp.x1);
+    }
+  }
+  const ForegroundIndex idx(Scene(w, h, false).f);
+  UnionScratch bits;
+  RowSpans normalized = p;
+  normalized.Normalize();
+  if (CountShapeOfUnion(p, idx, bits).Xor() != XorCount(normalized, idx)) {
+    state.SkipWithError("CountShapeOfUnion disagrees with XorCount");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(CountShapeOfUnion(p, idx, bits));
+  state.counters["added"] = static_cast<double>(p.num_spans());
+}
+
 // Once per camera and frame.
 void BM_ForegroundIndexBuild(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
@@ -287,6 +315,7 @@ BENCHMARK(BM_XorCountSpans)->Apply(Sizes)->ArgNames({"w", "h"});
 BENCHMARK(BM_XorCountSpansBlocked)->Apply(Sizes)->ArgNames({"w", "h"});
 BENCHMARK(BM_SpansBuildNormalizeXorCount)->Apply(Sizes)->ArgNames({"w", "h"});
 BENCHMARK(BM_SpansNormalize)->Apply(Sizes)->ArgNames({"w", "h"});
+BENCHMARK(BM_SpansUnionCount)->Apply(Sizes)->ArgNames({"w", "h"});
 BENCHMARK(BM_ForegroundIndexBuild)->Apply(Sizes)->ArgNames({"w", "h"});
 BENCHMARK(BM_MaskXorThenCount)->Apply(SizesNoisy)->ArgNames({"w", "h", "noisy"});
 BENCHMARK(BM_MaskCountXor)->Apply(SizesNoisy)->ArgNames({"w", "h", "noisy"});

@@ -17,8 +17,11 @@
 // Memory: 2 bytes per pixel for F, 4 more with B, and 1 or 2 bits. Widths above 65535 are
 // rejected.
 // A built index is read-only: share one per camera between threads, each with its own RowSpans.
-// Measured (bench/bench_mask.cc): XorCount of a person-sized silhouette takes 0.2 / 0.32 /
-// 0.84 us at 384x288 / 640x480 / 1920x1080 (143 / 239 / 539 spans); Build 38 / 98 / 630 us.
+// Measured (bench/bench_mask.cc): XorCount of a person-sized silhouette takes 0.2 / 0.33 /
+// 0.86 us at 384x288 / 640x480 / 1920x1080 (143 / 239 / 539 spans); CountShapeOfUnion of the
+// same spans with the overlaps of three pieces 0.53 / 0.81 / 2.0 us, where adding them and
+// Normalize before XorCount take 1.0 / 1.7 / 3.9 us; Build (prefix counts and bit planes) 43 /
+// 118 / 730 us.
 #pragma once
 
 #include <cstdint>
