@@ -33,14 +33,18 @@ void CheckWidth(const Mask& foreground) {
   }
 }
 
-void CheckSpans(const RowSpans& p, const ForegroundIndex& f) {
-  UMBRA_CHECK(p.normalized(), "CountShape needs normalized spans (RowSpans::Normalize)");
+void CheckSizes(const RowSpans& p, const ForegroundIndex& f) {
   if (p.width() != f.width() || p.height() != f.height()) {
     throw InputError("spans", "",
                      "sizes " + std::to_string(p.width()) + "x" + std::to_string(p.height()) +
                          " and " + std::to_string(f.width()) + "x" + std::to_string(f.height()) +
                          " differ");
   }
+}
+
+void CheckSpans(const RowSpans& p, const ForegroundIndex& f) {
+  UMBRA_CHECK(p.normalized(), "CountShape needs normalized spans (RowSpans::Normalize)");
+  CheckSizes(p, f);
 }
 
 }  // namespace
@@ -133,12 +137,7 @@ ShapeCounts CountShapeUnblocked(const RowSpans& p, const ForegroundIndex& f) {
 }
 
 ShapeCounts CountShapeOfUnion(const RowSpans& p, const ForegroundIndex& f, UnionScratch& scratch) {
-  if (p.width() != f.width() || p.height() != f.height()) {
-    throw InputError("spans", "",
-                     "sizes " + std::to_string(p.width()) + "x" + std::to_string(p.height()) +
-                         " and " + std::to_string(f.width()) + "x" + std::to_string(f.height()) +
-                         " differ");
-  }
+  CheckSizes(p, f);
   ShapeCounts c;
   c.f = f.count_unblocked_;
   if (p.raw_.empty()) return c;

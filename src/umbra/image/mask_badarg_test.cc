@@ -78,6 +78,9 @@ TEST(MaskBadArgTest, ForegroundIndexSizes) {
   EXPECT_EQ(InputErrorOf([&] { XorCount(s, idx); }), "spans: sizes 640x480 and 384x288 differ");
   EXPECT_EQ(InputErrorOf([&] { XorCountUnblocked(s, idx); }),
             "spans: sizes 640x480 and 384x288 differ");
+  UnionScratch bits;
+  EXPECT_EQ(InputErrorOf([&] { CountShapeOfUnion(s, idx, bits); }),
+            "spans: sizes 640x480 and 384x288 differ");
 }
 
 TEST(MaskBadArgTest, SpansOutsideTheImageAreClipped) {
