@@ -174,6 +174,25 @@ TEST(EstimateBadArg, BadRefineValues) {
               HasSubstr("table"));
 }
 
+TEST(EstimateBadArg, BadRestartValues) {
+  const std::string groups = "\ngroups = [[\"upper_arm_left\"]]";
+  ExpectSectionErrors(
+      "restart", {
+                     {"samples = -1" + groups, "restart.samples", "[0, 1000000]"},
+                     {"samples = 1.5" + groups, "restart.samples", "integer"},
+                     {"keep = 0" + groups, "restart.keep", "[1, 1000]"},
+                     {"evaluations = -3" + groups, "restart.evaluations", "[0, 1000000]"},
+                     {"step = 0" + groups, "restart.step", "positive"},
+                     {"samples = 10", "restart.groups", "samples > 0 needs groups"},
+                     {"groups = \"arms\"", "restart.groups", "array"},
+                     {"groups = [[]]", "restart.groups[0]", "at least one partition"},
+                     {"groups = [[\"upper_arm_left\", \"elbow\"]]", "restart.groups[0][1]",
+                      "unknown partition or parameter 'elbow'"},
+                     {"groups = [[\"LS.qb + \"]]", "restart.groups[0][0]", "empty partition name"},
+                     {"tries = 5" + groups, "restart.tries", "unknown key"},
+                 });
+}
+
 TEST(EstimateBadArg, BadStages) {
   struct Case {
     std::string stage, key, what;

@@ -56,7 +56,10 @@ double LayerValue(const std::vector<double>& list, bool adaptive, int k, int m) 
 StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
   if (o.budget > 0) c.budget = o.budget;
   if (o.estimate) c.estimate = *o.estimate;
-  if (!o.refine) c.refine_evaluations = 0;
+  if (!o.refine) {
+    c.refine_evaluations = 0;
+    c.restart.samples = 0;
+  }
   for (auto& [name, s] : c.schedules) {
     if (o.diffusion) s.diffusion = *o.diffusion;
     if (o.adaptive && !s.adaptive) {
@@ -80,6 +83,20 @@ bool MustPrecede(const body::ParameterSet& set, int p, int q) {
     for (int b : qp)
       if (body::IsDescendantOrSelf(b, a)) return true;
   return false;
+}
+
+// "a + b+c" -> {"a", "b", "c"} (validated by ParseStrategy).
+std::vector<std::string> SplitSum(const std::string& text) {
+  std::vector<std::string> out;
+  size_t begin = 0;
+  while (begin <= text.size()) {
+    const size_t end = std::min(text.find('+', begin), text.size());
+    const size_t b = text.find_first_not_of(" \t", begin);
+    const size_t e = text.find_last_not_of(" \t", end == 0 ? 0 : end - 1);
+    if (b < end && e != std::string::npos && e >= b) out.push_back(text.substr(b, e - b + 1));
+    begin = end + 1;
+  }
+  return out;
 }
 
 std::string ParamList(const body::ParameterSet& set, const std::vector<int>& params) {
@@ -217,6 +234,46 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
                          name_ + "'; add them to a partition the strategy uses");
   UMBRA_CHECK(!plan_.empty(), "a strategy with no steps");
 
+  if (config_.restart.samples > 0) {
+    // Each group's step j draws its own partition with the parts of the group's later
+    // partitions left out (a partial model as in 4.4.2); the polish moves all of them.
+    for (size_t g = 0; g < config_.restart.groups.size(); ++g) {
+      const std::vector<std::string>& texts = config_.restart.groups[g];
+      // Each step's parameters and parts: its partitions' (a single parameter: the parts it
+      // moves); parameters outside `set` are left out.
+      std::vector<std::vector<int>> params(texts.size());
+      std::vector<body::PartMask> parts(texts.size());
+      for (size_t j = 0; j < texts.size(); ++j)
+        for (const std::string& name : SplitSum(texts[j])) {
+          if (const Partition* part = table_.Find(name)) {
+            params[j].insert(params[j].end(), part->params.begin(), part->params.end());
+            parts[j] |= part->parts;
+          } else if (const int i = set.Find(name); i >= 0) {
+            params[j].push_back(i);
+            for (int p : set.MovedParts(i)) parts[j].set(p);
+          }
+        }
+      RestartGroup group;
+      group.polish_step = Eigen::VectorXd::Zero(n_params);
+      for (size_t j = 0; j < texts.size(); ++j) {
+        RestartStep step;
+        body::PartMask later, sofar;
+        for (size_t k = 0; k < texts.size(); ++k) (k <= j ? sofar : later) |= parts[k];
+        step.draw = body::PartMask().set() & ~(later & ~sofar);
+        for (int i : params[j])
+          if (motion_.sigma()[i] > 0) {
+            step.params.push_back(i);
+            group.polish_step[i] = config_.restart.step * motion_.sigma()[i];
+          }
+        if (!step.params.empty()) group.steps.push_back(std::move(step));
+      }
+      if (!group.steps.empty()) restart_groups_.push_back(std::move(group));
+    }
+    restart_options_.samples = config_.restart.samples;
+    restart_options_.keep = config_.restart.keep;
+    restart_options_.polish_evaluations = config_.restart.evaluations;
+  }
+  const RestartOptions base_restart = restart_options_;
   refine_evaluations_ = config_.refine_evaluations;
   if (config_.budget > 0) {
     // Scale every particle count by one factor so that a frame costs about `budget`
@@ -229,6 +286,10 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
     double factor = static_cast<double>(config_.budget) / NominalEvaluations();
     for (int round = 0; round < 8; ++round) {
       refine_evaluations_ = static_cast<int>(std::lround(base_refine * factor));
+      restart_options_.samples =
+          std::max(1, static_cast<int>(std::lround(base_restart.samples * factor)));
+      restart_options_.polish_evaluations =
+          static_cast<int>(std::lround(base_restart.polish_evaluations * factor));
       size_t i = 0;
       for (PlanStage& stage : plan_)
         for (auto& seq : stage.sequences)
@@ -246,7 +307,13 @@ std::int64_t HierarchicalEstimator::NominalEvaluations() const {
   for (const PlanStage& stage : plan_)
     for (const auto& seq : stage.sequences)
       for (const PlanStep& step : seq) total += StepEvaluations(step);
-  return total + refine_evaluations_;
+  // Without a polish the restarts first score the estimate itself.
+  std::int64_t restart = !restart_groups_.empty() && refine_evaluations_ == 0 ? 1 : 0;
+  for (const RestartGroup& g : restart_groups_)
+    restart +=
+        static_cast<std::int64_t>(g.steps.size()) * restart_options_.samples +
+        static_cast<std::int64_t>(restart_options_.keep) * restart_options_.polish_evaluations;
+  return total + refine_evaluations_ + restart;
 }
 
 void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
@@ -442,6 +509,19 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
                    ? r.best
                    : particles_.Mean(motion_.wraps());
   set().Clamp(r.estimate);
+  double estimate_error = -1;  // of r.estimate with the full model, once known
+  // The particles follow a polished or restarted estimate, so the next frame starts from it.
+  auto move_to = [&](const Eigen::VectorXd& pose) {
+    if (config_.refine_carry) {
+      const Eigen::VectorXd delta = pose - r.estimate;
+      for (int i = 0; i < particles_.size(); ++i) {
+        Eigen::VectorXd x = particles_.states().col(i) + delta;
+        set().Clamp(x);
+        particles_.states().col(i) = x;
+      }
+    }
+    r.estimate = pose;
+  };
   if (refine_evaluations_ > 0) {
     CompassSearchOptions search;
     search.max_evaluations = refine_evaluations_;
@@ -455,16 +535,25 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
     const CompassSearchResult polished = CompassSearch(
         evaluator, set(), r.estimate, config_.refine_step * motion_.sigma(), search, directions);
     r.evaluations += polished.evaluations;
-    if (config_.refine_carry) {
-      // The particles follow the polished estimate, so the next frame starts from it.
-      const Eigen::VectorXd delta = polished.pose - r.estimate;
-      for (int i = 0; i < particles_.size(); ++i) {
-        Eigen::VectorXd x = particles_.states().col(i) + delta;
-        set().Clamp(x);
-        particles_.states().col(i) = x;
-      }
-    }
-    r.estimate = polished.pose;
+    move_to(polished.pose);
+    estimate_error = polished.error;
+  }
+  if (!restart_groups_.empty() && estimate_error < 0) {
+    estimate_error = evaluator.Error(r.estimate, body::PartMask().set(), *evaluator.NewScratch());
+    ++r.evaluations;
+  }
+  for (size_t g = 0; g < restart_groups_.size(); ++g) {
+    const RestartResult found =
+        RestartSearch(evaluator, set(), r.estimate, estimate_error, restart_groups_[g].steps,
+                      restart_groups_[g].polish_step, restart_options_,
+                      HashKey({run.seed, static_cast<std::uint64_t>(run.frame), 0x7265737461ULL,
+                               static_cast<std::uint64_t>(g)}));
+    r.evaluations += found.evaluations;
+    if (!found.improved) continue;
+    // A lower error than the particle set's polished estimate: the limb was lost.
+    ++r.restarts;
+    move_to(found.pose);
+    estimate_error = found.error;
   }
   history_.push_back(r.estimate);
   if (history_.size() > 2) history_.erase(history_.begin());

@@ -20,6 +20,7 @@
 
 #include "umbra/body/pose.h"
 #include "umbra/estimate/evaluator.h"
+#include "umbra/estimate/local_search.h"
 #include "umbra/estimate/motion_model.h"
 #include "umbra/estimate/particle_set.h"
 #include "umbra/estimate/strategy.h"
@@ -47,6 +48,7 @@ struct FrameResult {
   double survival_mean = 0;  // mean of D/N over all layers (Eq. 4.28)
   double survival_last = 0;  // D/N of the final set
   int layers = 0;            // layers run (all stages, sequences and steps)
+  int restarts = 0;          // limbs whose global search ([restart]) replaced the estimate's
   double seconds = 0;        // wall time of Step()
   std::vector<LayerStats> layer_stats;
 };
@@ -59,7 +61,8 @@ struct EstimatorOptions {
   bool adaptive = false;  // true: every schedule becomes adaptive (4.5.3); beta / survival
                           // lists are then read as functions of the progress through the layers
   std::optional<StrategyConfig::Estimate> estimate;
-  bool refine = true;  // false: no compass-search polish ([refine]), the thesis's bare strategies
+  bool refine = true;  // false: no compass-search polish ([refine]) and no limb restarts
+                       // ([restart]): the thesis's bare strategies
 };
 
 // One step of the plan: an APF over a set of parameters.
@@ -133,6 +136,13 @@ class HierarchicalEstimator : public Estimator {
   StrategyConfig config_;
   MotionModel motion_;
   int refine_evaluations_ = 0;  // the [refine] budget, scaled with the particle counts
+  // The [restart] groups compiled: per group the steps of RestartSearch and its polish steps.
+  struct RestartGroup {
+    std::vector<RestartStep> steps;
+    Eigen::VectorXd polish_step;
+  };
+  std::vector<RestartGroup> restart_groups_;
+  RestartOptions restart_options_;  // scaled with the particle counts
   PartitionTable table_;
   std::vector<PlanStage> plan_;
   ParticleSet particles_;

@@ -396,12 +396,14 @@ TEST(Estimators, BudgetSizesEveryStrategy) {
     }
   }
   // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame, plus at
-  // most 2000 of the compass search.
+  // most 2000 of the compass search and, per limb, 2 steps of 200 restart samples and 4
+  // polishes of at most 200.
   EstimatorOptions bare;
   bare.refine = false;
   const std::int64_t sampling = MakeEstimator("bihs", set, 25.0, bare)->NominalEvaluations();
   EXPECT_NEAR(sampling, 10000, 500);
-  EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(), sampling + 2000);
+  EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(),
+            sampling + 2000 + 4 * (2 * 200 + 4 * 200));
   EXPECT_EQ(MakeEstimator("sir", set, 25.0)->NominalEvaluations(), 10000);
 }
 
@@ -669,6 +671,58 @@ TEST(Estimators, RefinementLowersTheError) {
   EXPECT_LT(eval.Error(rb.estimate, all, *scratch), eval.Error(ra.estimate, all, *scratch));
   EXPECT_GT(rb.evaluations, ra.evaluations);
   EXPECT_LE(rb.evaluations, b->NominalEvaluations());
+}
+
+}  // namespace
+}  // namespace umbra::estimate
+
+namespace umbra::estimate {
+namespace {
+
+TEST(Estimators, RestartsFindALimbTheParticlesLost) {
+  // The left arm starts raised far above the true, hanging one: one frame of diffusion (a few
+  // motion-model sigmas, 12.5 degrees at most per layer) cannot bring it down, a global search
+  // of the arm ([restart]) can. (Without the compass polish: on this smooth synthetic error it
+  // would walk the arm down by itself; silhouettes have the trap that it cannot leave.)
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  Eigen::VectorXd truth = TruePose(set, 8);
+  truth[set.Find("OAL.rn")] = -1.2;
+  truth[set.Find("UAL.rn")] = -0.8;
+  Eigen::VectorXd start = truth;
+  start[set.Find("OAL.rn")] = 0.9;
+  start[set.Find("OAL.rb")] += 0.8;
+  start[set.Find("UAL.rn")] = 0.0;
+  set.Clamp(start);
+  const JointDistanceEvaluator eval(Model(), set, truth);
+  StrategyConfig with = BuiltinStrategy("bihs");
+  with.restart.samples = 300;
+  with.restart.groups = {{"upper_arm_left", "lower_arm_left"}};
+  with.refine_evaluations = 0;
+  StrategyConfig without = with;
+  without.restart.samples = 0;
+  HierarchicalEstimator a(with, set, 25.0), b(without, set, 25.0);
+  a.Initialize(start);
+  b.Initialize(start);
+  const FrameResult ra = a.Step(eval, 0, 3), rb = b.Step(eval, 0, 3);
+  EXPECT_EQ(ra.restarts, 1);
+  EXPECT_EQ(rb.restarts, 0);
+  // The left hand's distance to the truth: the start's is about the arm's length.
+  PoseState state(Model());
+  auto hand = [&](const Eigen::VectorXd& pose) {
+    state.Update(set.ToAngles(pose));
+    return state.JointPoints()[kHAL];
+  };
+  const double start_mm = (hand(start) - hand(truth)).norm();
+  const double found_mm = (hand(ra.estimate) - hand(truth)).norm();
+  const double lost_mm = (hand(rb.estimate) - hand(truth)).norm();
+  EXPECT_GT(start_mm, 600.0);
+  EXPECT_GT(lost_mm, 0.1 * start_mm);
+  EXPECT_LT(found_mm, 0.05 * start_mm);
+  EXPECT_LE(ra.evaluations, a.NominalEvaluations());
+  // The particles moved with the estimate, so the next frame starts from the found arm.
+  const FrameResult next = a.Step(eval, 1, 3);
+  EXPECT_LT((hand(next.estimate) - hand(truth)).norm(), 0.05 * start_mm);
 }
 
 }  // namespace

@@ -1,8 +1,16 @@
 #include "umbra/estimate/local_search.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <memory>
+#include <numeric>
 #include <vector>
 
+#include "umbra/estimate/random.h"
 #include "umbra/util/error.h"
 
 namespace umbra::estimate {
@@ -85,6 +93,87 @@ Eigen::MatrixXd PrincipalDirections(const Eigen::MatrixXd& covariance, int count
     d.col(static_cast<Eigen::Index>(j)) =
         scale * std::sqrt(values[keep[j]]) * eigen.eigenvectors().col(keep[j]);
   return d;
+}
+
+namespace {
+
+// Indices of the `keep` lowest errors, by (error, index).
+std::vector<int> Lowest(const std::vector<double>& errors, int keep) {
+  std::vector<int> order(errors.size());
+  std::iota(order.begin(), order.end(), 0);
+  const auto less = [&](int a, int b) {
+    return errors[a] < errors[b] || (errors[a] == errors[b] && a < b);
+  };
+  const size_t k = std::min(order.size(), static_cast<size_t>(keep));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(k), order.end(),
+                    less);
+  order.resize(k);
+  return order;
+}
+
+}  // namespace
+
+RestartResult RestartSearch(const Evaluator& evaluator, const body::ParameterSet& set,
+                            const Eigen::VectorXd& start, double start_error,
+                            const std::vector<RestartStep>& steps,
+                            const Eigen::VectorXd& polish_step, const RestartOptions& options,
+                            std::uint64_t key) {
+  UMBRA_CHECK(start.size() == set.size() && polish_step.size() == set.size(),
+              "RestartSearch: pose and steps must match the parameter set");
+  UMBRA_CHECK(options.samples > 0 && options.keep > 0 && options.polish_evaluations >= 0,
+              "RestartSearch: samples and keep must be positive");
+  RestartResult r;
+  r.pose = start;
+  r.error = start_error;
+  tbb::enumerable_thread_specific<std::unique_ptr<Evaluator::Scratch>> scratch;
+  std::vector<Eigen::VectorXd> candidates{start};
+  for (size_t j = 0; j < steps.size(); ++j) {
+    const RestartStep& step = steps[j];
+    const int per = std::max(1, options.samples / static_cast<int>(candidates.size()));
+    const int n = per * static_cast<int>(candidates.size());
+    std::vector<Eigen::VectorXd> samples(n);
+    std::vector<double> errors(n);
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& range) {
+      std::unique_ptr<Evaluator::Scratch>& s = scratch.local();
+      if (!s) s = evaluator.NewScratch();
+      for (int i = range.begin(); i != range.end(); ++i) {
+        Eigen::VectorXd x = candidates[i / per];
+        KeyedRng rng(HashKey({key, j, static_cast<std::uint64_t>(i)}));
+        for (int p : step.params) {
+          const body::Parameter& q = set.parameter(p);
+          x[p] = q.min + rng.Uniform() * (q.max - q.min);
+        }
+        set.Clamp(x);
+        errors[i] = evaluator.Error(x, step.draw, *s);
+        samples[i] = std::move(x);
+      }
+    });
+    r.evaluations += n;
+    std::vector<Eigen::VectorXd> next;
+    for (int i : Lowest(errors, options.keep)) next.push_back(std::move(samples[i]));
+    candidates = std::move(next);
+  }
+  // Polish every candidate; each search is serial with its own scratch, so it is deterministic.
+  std::vector<CompassSearchResult> polished(candidates.size());
+  CompassSearchOptions search;
+  search.max_evaluations = std::max(1, options.polish_evaluations);
+  tbb::parallel_for(size_t{0}, candidates.size(), [&](size_t i) {
+    polished[i] = CompassSearch(evaluator, set, candidates[i], polish_step, search);
+  });
+  std::vector<double> errors;
+  for (const CompassSearchResult& p : polished) {
+    r.evaluations += p.evaluations;
+    errors.push_back(p.error);
+  }
+  if (!polished.empty()) {
+    const int best = Lowest(errors, 1)[0];
+    if (polished[best].error < start_error) {
+      r.pose = polished[best].pose;
+      r.error = polished[best].error;
+      r.improved = true;
+    }
+  }
+  return r;
 }
 
 }  // namespace umbra::estimate

@@ -11,6 +11,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cstdint>
+#include <vector>
 
 #include "umbra/body/pose.h"
 #include "umbra/estimate/evaluator.h"
@@ -49,5 +51,42 @@ CompassSearchResult CompassSearch(const Evaluator& evaluator, const body::Parame
 // with the largest spreads, each `scale` standard deviations long. Fewer when the covariance
 // has fewer non-zero spreads.
 Eigen::MatrixXd PrincipalDirections(const Eigen::MatrixXd& covariance, int count, double scale);
+
+// A global search of one limb, for when the particle set has lost it (not in the thesis).
+//
+// On clean silhouettes a lost arm sits in a basin of the error away from the truth (walk 07_03,
+// frame 43: raised 68 degrees at 415 pixels of error, where the hanging true arm scores 56, and
+// the straight path between them rises first), which no diffusion of a few motion-model sigmas
+// crosses. This search draws the limb's parameters uniformly within their limits, hierarchically
+// like partitioned sampling (4.4.2): the first step's parameters with a partial model, the best
+// `keep` of them go on to the next step, and so on; the best `keep` at the end are polished by
+// CompassSearch, and the best of those replaces the start if it has a lower error.
+struct RestartStep {
+  std::vector<int> params;  // drawn uniformly in [min, max] (ParameterSet limits)
+  body::PartMask draw;      // the partial model its samples are scored with
+};
+
+struct RestartOptions {
+  int samples = 200;             // per step, split among the candidates
+  int keep = 4;                  // candidates carried between steps and polished
+  int polish_evaluations = 200;  // per candidate
+};
+
+struct RestartResult {
+  Eigen::VectorXd pose;  // the best polished candidate, or `start` if none beat it
+  double error = 0;      // of `pose`, with the full model
+  int evaluations = 0;
+  bool improved = false;
+};
+
+// Samples are keyed by (key, step, sample) and evaluated in parallel; candidates are chosen by
+// (error, index), so the result depends only on the inputs, whatever the thread count.
+// `start_error` is the full-model error of `start`; `polish_step` the first CompassSearch step
+// per parameter (0 outside the limb).
+RestartResult RestartSearch(const Evaluator& evaluator, const body::ParameterSet& set,
+                            const Eigen::VectorXd& start, double start_error,
+                            const std::vector<RestartStep>& steps,
+                            const Eigen::VectorXd& polish_step, const RestartOptions& options,
+                            std::uint64_t key);
 
 }  // namespace umbra::estimate

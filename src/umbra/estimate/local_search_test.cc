@@ -1,7 +1,11 @@
 #include "umbra/estimate/local_search.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <algorithm>
+#include <map>
+#include <mutex>
 #include <random>
 
 #include "umbra/body/body_model.h"
@@ -159,6 +163,163 @@ TEST(PrincipalDirections, TheLargestSpreadsScaledByTheirStandardDeviation) {
   EXPECT_EQ(PrincipalDirections(Eigen::MatrixXd::Zero(3, 3), 2, 1.0).cols(), 0);
   const Eigen::Vector3d rank_one(1.0, 0.0, 0.0);
   EXPECT_EQ(PrincipalDirections(rank_one.asDiagonal().toDenseMatrix(), 3, 1.0).cols(), 1);
+}
+
+}  // namespace
+}  // namespace umbra::estimate
+
+namespace umbra::estimate {
+namespace {
+
+// Two wells in the parameters of one limb: a shallow one at `local` (its floor `floor` above
+// zero) and the true one at `global`; the other parameters are a bowl at `global`. A compass
+// search started in the shallow well stays there when the true well's bowl is above the floor
+// at `local`.
+class TwoWellEvaluator : public Evaluator {
+ public:
+  TwoWellEvaluator(Eigen::VectorXd local, Eigen::VectorXd global, std::vector<int> limb,
+                   double scale, double floor)
+      : local_(std::move(local)),
+        global_(std::move(global)),
+        limb_(std::move(limb)),
+        scale_(scale),
+        floor_(floor) {}
+  std::unique_ptr<Scratch> NewScratch() const override { return std::make_unique<Scratch>(); }
+  double Error(const Eigen::VectorXd& pose, const body::PartMask& parts, Scratch&) const override {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      ++masks[parts.to_ulong()];
+    }
+    Eigen::VectorXd d = (pose - global_) / scale_;
+    double rest = d.squaredNorm(), near_global = 0, near_local = floor_;
+    for (int k : limb_) {
+      rest -= d[k] * d[k];
+      near_global += d[k] * d[k];
+      const double l = (pose[k] - local_[k]) / scale_;
+      near_local += l * l;
+    }
+    return rest + std::min(near_global, near_local);
+  }
+  mutable std::map<unsigned long, int> masks;
+
+ private:
+  Eigen::VectorXd local_, global_;
+  std::vector<int> limb_;
+  double scale_, floor_;
+  mutable std::mutex mutex_;
+};
+
+class RestartSearchTest : public ::testing::Test {
+ protected:
+  RestartSearchTest() {
+    for (const char* name : {"OAL.rn", "OAL.rb"}) upper_.push_back(set_.Find(name));
+    for (const char* name : {"OAL.rt", "UAL.rn"}) lower_.push_back(set_.Find(name));
+    limb_ = upper_;
+    limb_.insert(limb_.end(), lower_.begin(), lower_.end());
+    global_ = set_.NullPose({0, 0, 1000});
+    global_[set_.Find("OAL.rn")] = -1.2;  // the arm hangs
+    global_[set_.Find("UAL.rn")] = -0.7;  // bent
+    local_ = global_;
+    local_[set_.Find("OAL.rn")] = 0.0;  // raised sideways
+    local_[set_.Find("UAL.rn")] = 0.0;  // straight
+  }
+  std::vector<RestartStep> Steps() const {
+    using namespace body;
+    PartMask upper_draw = PartMask().set();
+    for (int part : {kUAL, kHAL, kFIL}) upper_draw.reset(part);
+    return {{upper_, upper_draw}, {lower_, PartMask().set()}};
+  }
+  Eigen::VectorXd PolishStep() const {
+    Eigen::VectorXd step = Eigen::VectorXd::Zero(set_.size());
+    for (int k : limb_) step[k] = 0.1;
+    return step;
+  }
+  const body::ParameterSet& set_ = body::ParameterSet::Tracking();
+  std::vector<int> upper_, lower_, limb_;
+  Eigen::VectorXd global_, local_;
+};
+
+TEST_F(RestartSearchTest, LeavesAShallowWellForTheTrueOne) {
+  const double scale = 0.3, floor = 10;
+  // At `local` the true well's bowl is (1.2 / 0.3)^2 + (0.7 / 0.3)^2 = 21.4 > floor.
+  TwoWellEvaluator evaluator(local_, global_, limb_, scale, floor);
+  auto scratch = evaluator.NewScratch();
+  const body::PartMask all = body::PartMask().set();
+  // The compass search alone stays in the shallow well: its floor is a strict minimum.
+  CompassSearchOptions search;
+  search.max_evaluations = 5000;
+  const CompassSearchResult stuck = CompassSearch(evaluator, set_, local_, PolishStep(), search);
+  EXPECT_DOUBLE_EQ(stuck.error, floor);
+
+  RestartOptions options;
+  options.samples = 100;
+  options.keep = 3;
+  options.polish_evaluations = 5000;  // enough to stop by the step size
+  const RestartResult r =
+      RestartSearch(evaluator, set_, local_, floor, Steps(), PolishStep(), options, 7);
+  ASSERT_TRUE(r.improved);
+  EXPECT_EQ(r.error, evaluator.Error(r.pose, all, *scratch));
+  // Polished in the true well to within the final compass step (0.1 / 64 per parameter).
+  for (int k : limb_) EXPECT_NEAR(r.pose[k], global_[k], 0.1 / 64 + 1e-12) << k;
+  // Parameters outside the limb are not moved.
+  for (int k = 0; k < set_.size(); ++k)
+    if (std::find(limb_.begin(), limb_.end(), k) == limb_.end()) EXPECT_EQ(r.pose[k], local_[k]);
+  Eigen::VectorXd clamped = r.pose;
+  set_.Clamp(clamped);
+  EXPECT_EQ(clamped, r.pose);
+}
+
+TEST_F(RestartSearchTest, ScoresEachStepWithItsPartialModelAndCountsEveryEvaluation) {
+  TwoWellEvaluator evaluator(local_, global_, limb_, 0.3, 10);
+  RestartOptions options;
+  options.samples = 90;
+  options.keep = 4;  // 90 / 4 = 22 samples from each candidate in the second step
+  options.polish_evaluations = 30;
+  const std::vector<RestartStep> steps = Steps();
+  const RestartResult r =
+      RestartSearch(evaluator, set_, local_, 10, steps, PolishStep(), options, 3);
+  EXPECT_EQ(evaluator.masks.at(steps[0].draw.to_ulong()), 90);
+  // The second step and the four polishes (at most 30 each, the start's included) draw all.
+  const int full = evaluator.masks.at(steps[1].draw.to_ulong());
+  EXPECT_GE(full, 88 + 4);
+  EXPECT_LE(full, 88 + 4 * 30);
+  EXPECT_EQ(r.evaluations, 90 + full);
+  EXPECT_EQ(evaluator.masks.size(), 2u);
+}
+
+TEST_F(RestartSearchTest, NeverWorseAndTheSameForAnyThreadCount) {
+  // The start already in the true well: nothing beats it by much, and nothing worse is taken.
+  TwoWellEvaluator evaluator(local_, global_, limb_, 0.3, 10);
+  RestartOptions options;
+  options.samples = 60;
+  options.polish_evaluations = 40;
+  const RestartResult at_truth =
+      RestartSearch(evaluator, set_, global_, 0.0, Steps(), PolishStep(), options, 11);
+  EXPECT_FALSE(at_truth.improved);
+  EXPECT_EQ(at_truth.pose, global_);
+  EXPECT_EQ(at_truth.error, 0.0);
+
+  std::vector<Eigen::VectorXd> poses;
+  for (int threads : {1, 2, 4}) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+    poses.push_back(
+        RestartSearch(evaluator, set_, local_, 10, Steps(), PolishStep(), options, 11).pose);
+  }
+  EXPECT_EQ(poses[0], poses[1]);
+  EXPECT_EQ(poses[0], poses[2]);
+  // Another key draws other samples.
+  EXPECT_NE(RestartSearch(evaluator, set_, local_, 10, Steps(), PolishStep(), options, 12).pose,
+            poses[0]);
+}
+
+TEST_F(RestartSearchTest, BadOptionsAreProgrammingErrors) {
+  TwoWellEvaluator evaluator(local_, global_, limb_, 0.3, 10);
+  RestartOptions options;
+  options.keep = 0;
+  EXPECT_DEATH(RestartSearch(evaluator, set_, local_, 10, Steps(), PolishStep(), options, 1),
+               "samples and keep must be positive");
+  EXPECT_DEATH(RestartSearch(evaluator, set_, local_, 10, Steps(), Eigen::VectorXd::Ones(2), {}, 1),
+               "must match the parameter set");
 }
 
 }  // namespace

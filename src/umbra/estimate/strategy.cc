@@ -459,7 +459,7 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   const toml::table root = ParseText(text, source);
   r.CheckKeys(root, "",
               {"strategy", "partitions", "partition", "estimate", "budget", "motion", "refine",
-               "weights", "schedule", "stage"});
+               "restart", "weights", "schedule", "stage"});
   StrategyConfig c;
   c.source = source;
   if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
@@ -551,6 +551,40 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     if (const toml::node* v = t.get("direction_step"))
       c.refine_direction_step = r.PositiveNumber(*v, "refine.direction_step");
   }
+  if (const toml::node* n = root.get("restart")) {
+    const toml::table& t = r.Table(*n, "restart");
+    r.CheckKeys(t, "restart", {"samples", "keep", "evaluations", "step", "groups"});
+    auto integer = [&](const char* name, int lo, int hi, int& out) {
+      if (const toml::node* v = t.get(name)) {
+        const std::string key = std::string("restart.") + name;
+        const std::int64_t e = r.Integer(*v, key);
+        if (e < lo || e > hi)
+          r.Fail(key, v, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        out = static_cast<int>(e);
+      }
+    };
+    integer("samples", 0, 1000000, c.restart.samples);
+    integer("keep", 1, 1000, c.restart.keep);
+    integer("evaluations", 0, 1000000, c.restart.evaluations);
+    if (const toml::node* v = t.get("step")) c.restart.step = r.PositiveNumber(*v, "restart.step");
+    if (const toml::node* v = t.get("groups")) {
+      const toml::array& groups = r.Array(*v, "restart.groups");
+      for (size_t i = 0; i < groups.size(); ++i) {
+        const std::string key = "restart.groups[" + std::to_string(i) + "]";
+        std::vector<std::string> steps = r.Strings(groups[i], key);
+        if (steps.empty()) r.Fail(key, &groups[i], "needs at least one partition");
+        for (size_t j = 0; j < steps.size(); ++j) {  // normalise "a+b" to "a + b"
+          const std::vector<std::string> names =
+              SplitPartitions(r, steps[j], &groups[i], key + "[" + std::to_string(j) + "]");
+          steps[j].clear();
+          for (const std::string& name : names) steps[j] += (steps[j].empty() ? "" : " + ") + name;
+        }
+        c.restart.groups.push_back(std::move(steps));
+      }
+    }
+    if (c.restart.samples > 0 && c.restart.groups.empty())
+      r.Fail("restart.groups", n, "missing (samples > 0 needs groups of partitions)");
+  }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
     r.CheckKeys(t, "weights", {"function", "beta", "a", "b"});
@@ -599,6 +633,19 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   };
   check_names(c.velocity_damping, "motion.velocity_damping", true);
   check_names(c.sigma_scale, "motion.sigma_scale", false);
+  // Restart steps: partitions or single parameters, joined by '+'.
+  for (size_t i = 0; i < c.restart.groups.size(); ++i)
+    for (size_t j = 0; j < c.restart.groups[i].size(); ++j) {
+      const std::string key =
+          "restart.groups[" + std::to_string(i) + "][" + std::to_string(j) + "]";
+      for (const std::string& name :
+           SplitPartitions(r, c.restart.groups[i][j], root.get("restart"), key)) {
+        bool known = KnownParameter(name);
+        for (const PartitionDef& d : c.partitions) known |= d.name == name;
+        if (!known)
+          r.Fail(key, root.get("restart"), "unknown partition or parameter '" + name + "'");
+      }
+    }
   return c;
 }
 
@@ -666,6 +713,14 @@ std::string ToToml(const StrategyConfig& c) {
       << "\ncarry = " << (c.refine_carry ? "true" : "false")
       << "\ndirections = " << c.refine_directions
       << "\ndirection_step = " << Reader::Format(c.refine_direction_step) << "\n\n";
+  if (c.restart.samples > 0) {
+    o << "[restart]\nsamples = " << c.restart.samples << "\nkeep = " << c.restart.keep
+      << "\nevaluations = " << c.restart.evaluations
+      << "\nstep = " << Reader::Format(c.restart.step) << "\ngroups = [";
+    for (size_t i = 0; i < c.restart.groups.size(); ++i)
+      o << (i ? ", " : "") << Names(c.restart.groups[i]);
+    o << "]\n\n";
+  }
   o << "[weights]\n";
   if (c.merge_weights.kind == WeightFunction::Kind::kPower)
     o << "function = \"power\"\nbeta = " << Reader::Format(c.merge_weights.beta) << "\n\n";

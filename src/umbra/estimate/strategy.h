@@ -26,6 +26,10 @@
 //                                    # evaluations (0: none), first steps of step * the motion
 //                                    # model's sigma; carry: move every particle by the same
 //                                    # amount, so that the next frame starts from it
+//   [restart] samples = 200, keep = 4, evaluations = 200, step = 1.0,
+//             groups = [["upper_arm_left", "lower_arm_left"], ["LS.qb + US.qb"], ...]
+//                                    # global search of each group after the polish
+//                                    # (RestartSearch); a step names partitions or parameters
 //   [weights] function = "power", beta = 8 | function = "ab", a = 16, b = 8   (merge weights)
 //   [schedule.NAME]
 //     layers = 10                    # M
@@ -121,6 +125,20 @@ struct StrategyConfig {
   // first step in standard deviations of the set along them.
   int refine_directions = 0;
   double refine_direction_step = 2.0;
+  // Global search of lost limbs after the polish (local_search.h, RestartSearch): per group,
+  // `samples` uniform draws of each of its partitions in turn, the best `keep` polished with at
+  // most `evaluations` each, first steps of `step` motion-model sigmas. samples = 0: none.
+  struct Restart {
+    int samples = 0;
+    int keep = 4;
+    int evaluations = 200;
+    double step = 1.0;
+    // Per group its steps, drawn in this order: "partition + partition + PARAM.rn" (partitions
+    // or single parameters).
+    std::vector<std::vector<std::string>> groups;
+
+    bool operator==(const Restart&) const = default;
+  } restart;
   WeightFunction merge_weights;  // re-weighting after a branch merge
   int budget = 0;                // evaluations per frame; 0: as configured
   std::map<std::string, Schedule> schedules;

@@ -37,6 +37,7 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.velocity_damping, b.velocity_damping);
   EXPECT_EQ(a.sigma_scale, b.sigma_scale);
   EXPECT_EQ(a.estimate, b.estimate);
+  EXPECT_EQ(a.restart, b.restart);
   EXPECT_EQ(a.merge_weights, b.merge_weights);
   EXPECT_EQ(a.budget, b.budget);
   EXPECT_EQ(a.schedules, b.schedules);

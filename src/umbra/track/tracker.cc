@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '2'};
-const char* kStatsHeader = "frame,evaluations,seconds,survival,best_error,layers";
+const char* kStatsHeader = "frame,evaluations,seconds,survival,best_error,layers,restarts";
 
 // Writes `bytes` to `path` through a temporary file and a rename, so a kill never leaves a
 // half-written file behind.
@@ -289,9 +289,9 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     for (size_t i = 0; i < points.size(); ++i) m.col(i) = points[i];
     joints.Write(frame, frame / capture.fps, m);
     char row[256];
-    std::snprintf(row, sizeof row, "%d,%lld,%.4f,%.4f,%.1f,%d\n", frame,
+    std::snprintf(row, sizeof row, "%d,%lld,%.4f,%.4f,%.1f,%d,%d\n", frame,
                   static_cast<long long>(r.evaluations), r.seconds, r.survival_mean, r.best_error,
-                  r.layers);
+                  r.layers, r.restarts);
     stats << row;
     stats.flush();
     io::WriteMotion(out / "motion.json.tmp", motion);
