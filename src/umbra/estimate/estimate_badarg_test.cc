@@ -160,16 +160,21 @@ TEST(EstimateBadArg, BadMotionValues) {
 }
 
 TEST(EstimateBadArg, BadRefineValues) {
-  ExpectSectionErrors("refine", {
-                                    {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
-                                    {"evaluations = 2.5", "refine.evaluations", "integer"},
-                                    {"step = 0", "refine.step", "positive"},
-                                    {"step = \"big\"", "refine.step", "number"},
-                                    {"carry = 1", "refine.carry", "true or false"},
-                                    {"directions = -2", "refine.directions", "[0, 1000]"},
-                                    {"direction_step = -1", "refine.direction_step", "positive"},
-                                    {"iterations = 5", "refine.iterations", "unknown key"},
-                                });
+  ExpectSectionErrors(
+      "refine", {
+                    {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
+                    {"evaluations = 2.5", "refine.evaluations", "integer"},
+                    {"step = 0", "refine.step", "positive"},
+                    {"step = \"big\"", "refine.step", "number"},
+                    {"carry = 1", "refine.carry", "true or false"},
+                    {"starts = []", "refine.starts", "at least one"},
+                    {"starts = [\"median\"]", "refine.starts", "got 'median'"},
+                    {"starts = [\"best\", \"best\"]", "refine.starts", "'best' appears twice"},
+                    {"starts = \"mean\"", "refine.starts", "array"},
+                    {"directions = -2", "refine.directions", "[0, 1000]"},
+                    {"direction_step = -1", "refine.direction_step", "positive"},
+                    {"iterations = 5", "refine.iterations", "unknown key"},
+                });
   EXPECT_THAT(ParseError("refine = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
               HasSubstr("table"));
 }

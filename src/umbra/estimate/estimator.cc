@@ -283,8 +283,9 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
       for (const auto& seq : stage.sequences)
         for (const PlanStep& step : seq) base.push_back(step.particles);
     const int base_refine = refine_evaluations_;
-    double factor = static_cast<double>(config_.budget) / NominalEvaluations();
-    for (int round = 0; round < 8; ++round) {
+    // Rounding makes the count a step function of the factor, so the rounds may oscillate
+    // around the budget; the factor that came closest is kept.
+    auto apply = [&](double factor) {
       refine_evaluations_ = static_cast<int>(std::lround(base_refine * factor));
       restart_options_.samples =
           std::max(1, static_cast<int>(std::lround(base_restart.samples * factor)));
@@ -297,8 +298,20 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
             const int floor = step.schedule.adaptive ? step.schedule.min_particles : 1;
             step.particles = std::max(floor, static_cast<int>(std::lround(base[i++] * factor)));
           }
+      return std::abs(NominalEvaluations() - config_.budget);
+    };
+    double factor = static_cast<double>(config_.budget) / NominalEvaluations();
+    double best_factor = factor;
+    std::int64_t best_miss = -1;
+    for (int round = 0; round < 16; ++round) {
+      const std::int64_t miss = apply(factor);
+      if (best_miss < 0 || miss < best_miss) {
+        best_miss = miss;
+        best_factor = factor;
+      }
       factor *= static_cast<double>(config_.budget) / NominalEvaluations();
     }
+    apply(best_factor);
   }
 }
 
@@ -313,7 +326,8 @@ std::int64_t HierarchicalEstimator::NominalEvaluations() const {
     restart +=
         static_cast<std::int64_t>(g.steps.size()) * restart_options_.samples +
         static_cast<std::int64_t>(restart_options_.keep) * restart_options_.polish_evaluations;
-  return total + refine_evaluations_ + restart;
+  return total + refine_evaluations_ * static_cast<std::int64_t>(config_.refine_starts.size()) +
+         restart;
 }
 
 void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
@@ -322,6 +336,7 @@ void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
   set().Clamp(p);
   particles_ = ParticleSet::Uniform(p, 1);
   history_.clear();
+  initial_ = p;
 }
 
 void HierarchicalEstimator::SetHistory(std::vector<Eigen::VectorXd> estimates) {
@@ -532,9 +547,29 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
       directions = PrincipalDirections(particles_.Covariance(r.estimate, all, motion_.wraps()),
                                        config_.refine_directions, config_.refine_direction_step);
     }
-    const CompassSearchResult polished = CompassSearch(
-        evaluator, set(), r.estimate, config_.refine_step * motion_.sigma(), search, directions);
-    r.evaluations += polished.evaluations;
+    // Every start is searched (in parallel, each serially: deterministic); the lowest error
+    // wins, the first start on a tie. The weighted mean of a set that holds two hypotheses of a
+    // limb lies between them, and the previous estimate beats both when the set drifted off.
+    std::vector<Eigen::VectorXd> starts;
+    for (const StrategyConfig::RefineStart start : config_.refine_starts) {
+      if (start == StrategyConfig::RefineStart::kMean) starts.push_back(r.estimate);
+      if (start == StrategyConfig::RefineStart::kBest) starts.push_back(r.best);
+      if (start == StrategyConfig::RefineStart::kPrevious) {
+        const Eigen::VectorXd& previous = history_.empty() ? initial_ : history_.back();
+        if (previous.size() == set().size()) starts.push_back(previous);
+      }
+    }
+    std::vector<CompassSearchResult> results(starts.size());
+    tbb::parallel_for(size_t{0}, starts.size(), [&](size_t i) {
+      results[i] = CompassSearch(evaluator, set(), starts[i], config_.refine_step * motion_.sigma(),
+                                 search, directions);
+    });
+    size_t pick = 0;
+    for (size_t i = 0; i < results.size(); ++i) {
+      r.evaluations += results[i].evaluations;
+      if (results[i].error < results[pick].error) pick = i;
+    }
+    const CompassSearchResult& polished = results[pick];
     move_to(polished.pose);
     estimate_error = polished.error;
   }

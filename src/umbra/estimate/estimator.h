@@ -148,6 +148,7 @@ class HierarchicalEstimator : public Estimator {
   ParticleSet particles_;
   Eigen::VectorXd velocity_damping_;      // a of the velocity prediction, per parameter
   std::vector<Eigen::VectorXd> history_;  // the last (at most two) estimates, oldest first
+  Eigen::VectorXd initial_;               // the pose of Initialize (a "previous" refine start)
 };
 
 // Builds an estimator. `strategy` is a built-in name (BuiltinStrategyNames(): "sir", "apf",

@@ -396,14 +396,14 @@ TEST(Estimators, BudgetSizesEveryStrategy) {
     }
   }
   // Without a budget the files' own counts hold: BIHS about 10^4 evaluations per frame, plus at
-  // most 2000 of the compass search and, per limb, 2 steps of 200 restart samples and 4
-  // polishes of at most 200.
+  // most 2000 of the compass search from each of its 3 starts and, per limb, 2 steps of 200
+  // restart samples and 4 polishes of at most 200.
   EstimatorOptions bare;
   bare.refine = false;
   const std::int64_t sampling = MakeEstimator("bihs", set, 25.0, bare)->NominalEvaluations();
   EXPECT_NEAR(sampling, 10000, 500);
   EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(),
-            sampling + 2000 + 4 * (2 * 200 + 4 * 200));
+            sampling + 3 * 2000 + 4 * (2 * 200 + 4 * 200));
   EXPECT_EQ(MakeEstimator("sir", set, 25.0)->NominalEvaluations(), 10000);
 }
 
@@ -723,6 +723,40 @@ TEST(Estimators, RestartsFindALimbTheParticlesLost) {
   // The particles moved with the estimate, so the next frame starts from the found arm.
   const FrameResult next = a.Step(eval, 1, 3);
   EXPECT_LT((hand(next.estimate) - hand(truth)).norm(), 0.05 * start_mm);
+}
+
+}  // namespace
+}  // namespace umbra::estimate
+
+namespace umbra::estimate {
+namespace {
+
+TEST(Estimators, RefineStartsKeepTheLowestError) {
+  // A static truth and the tracker started on it: the previous estimate (the initial pose in
+  // the first frame) scores 0 (up to the rounding of the spine coupling, ~1e-11 mm), which
+  // neither the polished mean nor a restart can beat, so with it among the starts the estimate
+  // is the truth.
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 9);
+  const JointDistanceEvaluator eval(Model(), set, truth);
+  auto scratch = eval.NewScratch();
+  StrategyConfig mean_only = BuiltinStrategy("bihs");
+  mean_only.refine_starts = {StrategyConfig::RefineStart::kMean};
+  StrategyConfig all = mean_only;
+  all.refine_starts = {StrategyConfig::RefineStart::kMean, StrategyConfig::RefineStart::kBest,
+                       StrategyConfig::RefineStart::kPrevious};
+  HierarchicalEstimator a(mean_only, set, 25.0), b(all, set, 25.0);
+  a.Initialize(truth);
+  b.Initialize(truth);
+  const FrameResult ra = a.Step(eval, 0, 4), rb = b.Step(eval, 0, 4);
+  EXPECT_GT(MeanJointError(Model(), set, ra.estimate, truth), 1.0);
+  EXPECT_LT(MeanJointError(Model(), set, rb.estimate, truth), 1e-6);
+  EXPECT_EQ(rb.restarts, 0);
+  // Each start is searched: the polish's budget counts three times.
+  EXPECT_EQ(b.NominalEvaluations() - a.NominalEvaluations(), 2 * 2000);
+  EXPECT_LE(rb.evaluations, b.NominalEvaluations());
+  EXPECT_GT(rb.evaluations, ra.evaluations);
 }
 
 }  // namespace

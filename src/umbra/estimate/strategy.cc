@@ -535,7 +535,8 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   }
   if (const toml::node* n = root.get("refine")) {
     const toml::table& t = r.Table(*n, "refine");
-    r.CheckKeys(t, "refine", {"evaluations", "step", "carry", "directions", "direction_step"});
+    r.CheckKeys(t, "refine",
+                {"evaluations", "step", "carry", "starts", "directions", "direction_step"});
     if (const toml::node* v = t.get("evaluations")) {
       const std::int64_t e = r.Integer(*v, "refine.evaluations");
       if (e < 0 || e > 1000000) r.Fail("refine.evaluations", v, "must lie in [0, 1000000]");
@@ -543,6 +544,26 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     }
     if (const toml::node* v = t.get("step")) c.refine_step = r.PositiveNumber(*v, "refine.step");
     if (const toml::node* v = t.get("carry")) c.refine_carry = r.Bool(*v, "refine.carry");
+    if (const toml::node* v = t.get("starts")) {
+      const std::vector<std::string> names = r.Strings(*v, "refine.starts");
+      if (names.empty()) r.Fail("refine.starts", v, "needs at least one start");
+      c.refine_starts.clear();
+      for (const std::string& name : names) {
+        using Start = StrategyConfig::RefineStart;
+        Start start = Start::kMean;
+        if (name == "best")
+          start = Start::kBest;
+        else if (name == "previous")
+          start = Start::kPrevious;
+        else if (name != "mean")
+          r.Fail("refine.starts", v,
+                 "expected \"mean\", \"best\" or \"previous\", got '" + name + "'");
+        if (std::find(c.refine_starts.begin(), c.refine_starts.end(), start) !=
+            c.refine_starts.end())
+          r.Fail("refine.starts", v, "'" + name + "' appears twice");
+        c.refine_starts.push_back(start);
+      }
+    }
     if (const toml::node* v = t.get("directions")) {
       const std::int64_t d = r.Integer(*v, "refine.directions");
       if (d < 0 || d > 1000) r.Fail("refine.directions", v, "must lie in [0, 1000]");
@@ -685,6 +706,15 @@ StrategyConfig BuiltinStrategy(std::string_view name) {
   return ParseStrategy(text, "builtin:" + file, {});
 }
 
+std::string StartNames(const StrategyConfig& c) {
+  std::vector<std::string> names;
+  for (const StrategyConfig::RefineStart s : c.refine_starts)
+    names.push_back(s == StrategyConfig::RefineStart::kMean   ? "mean"
+                    : s == StrategyConfig::RefineStart::kBest ? "best"
+                                                              : "previous");
+  return Names(names);
+}
+
 std::string ToToml(const StrategyConfig& c) {
   std::ostringstream o;
   o << "# " << (c.strategy.empty() ? "strategy" : c.strategy) << ", written by umbra from "
@@ -710,7 +740,7 @@ std::string ToToml(const StrategyConfig& c) {
   if (c.refine_evaluations > 0)
     o << "[refine]\nevaluations = " << c.refine_evaluations
       << "\nstep = " << Reader::Format(c.refine_step)
-      << "\ncarry = " << (c.refine_carry ? "true" : "false")
+      << "\ncarry = " << (c.refine_carry ? "true" : "false") << "\nstarts = " << StartNames(c)
       << "\ndirections = " << c.refine_directions
       << "\ndirection_step = " << Reader::Format(c.refine_direction_step) << "\n\n";
   if (c.restart.samples > 0) {

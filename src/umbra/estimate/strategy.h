@@ -26,6 +26,8 @@
 //                                    # evaluations (0: none), first steps of step * the motion
 //                                    # model's sigma; carry: move every particle by the same
 //                                    # amount, so that the next frame starts from it
+//             starts = ["mean", "best", "previous"]   # search from each, keep the lowest
+//                                    # error (default ["mean"])
 //   [restart] samples = 200, keep = 4, evaluations = 200, step = 1.0,
 //             groups = [["upper_arm_left", "lower_arm_left"], ["LS.qb + US.qb"], ...]
 //                                    # global search of each group after the polish
@@ -121,6 +123,11 @@ struct StrategyConfig {
   int refine_evaluations = 0;
   double refine_step = 0.25;
   bool refine_carry = true;  // move the particles with the estimate
+  // Where the compass search starts; every start is searched and the lowest error wins: the
+  // weighted mean, the lowest-error particle, the previous frame's estimate (the initial pose
+  // in the first frame).
+  enum class RefineStart { kMean, kBest, kPrevious };
+  std::vector<RefineStart> refine_starts{RefineStart::kMean};
   // Principal axes of the final particle set searched too (PrincipalDirections), and their
   // first step in standard deviations of the set along them.
   int refine_directions = 0;

@@ -37,6 +37,12 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.velocity_damping, b.velocity_damping);
   EXPECT_EQ(a.sigma_scale, b.sigma_scale);
   EXPECT_EQ(a.estimate, b.estimate);
+  EXPECT_EQ(a.refine_evaluations, b.refine_evaluations);
+  EXPECT_EQ(a.refine_step, b.refine_step);
+  EXPECT_EQ(a.refine_carry, b.refine_carry);
+  EXPECT_EQ(a.refine_starts, b.refine_starts);
+  EXPECT_EQ(a.refine_directions, b.refine_directions);
+  EXPECT_EQ(a.refine_direction_step, b.refine_direction_step);
   EXPECT_EQ(a.restart, b.restart);
   EXPECT_EQ(a.merge_weights, b.merge_weights);
   EXPECT_EQ(a.budget, b.budget);
@@ -102,6 +108,28 @@ TEST(Strategy, MotionTablesRoundTrip) {
                     "table.toml", {});
   EXPECT_EQ(table.velocity_damping,
             (std::map<std::string, double>{{"*", 0.1}, {"lower_torso", 0.9}}));
+}
+
+TEST(Strategy, BihsPolishesFromThreeStartsAndRestartsEveryLimb) {
+  using Start = StrategyConfig::RefineStart;
+  const StrategyConfig c = BuiltinStrategy("bihs");
+  EXPECT_THAT(c.refine_starts, ElementsAre(Start::kMean, Start::kBest, Start::kPrevious));
+  EXPECT_EQ(c.restart.samples, 200);
+  ASSERT_EQ(c.restart.groups.size(), 4u);
+  EXPECT_THAT(c.restart.groups[0], ElementsAre("upper_arm_left", "lower_arm_left"));
+  // The thesis's strategies have neither.
+  for (const char* bare : {"sir", "apf", "ps", "ihs"}) {
+    EXPECT_EQ(BuiltinStrategy(bare).restart.samples, 0) << bare;
+    EXPECT_THAT(BuiltinStrategy(bare).refine_starts, ElementsAre(Start::kMean)) << bare;
+  }
+  // A step of single parameters and partitions, written without spaces, reads back normalised.
+  const std::string text = ToToml(c);
+  const std::string with = text.substr(0, text.find("groups = ")) +
+                           "groups = [[\"LS.qb+head\"]]\n" +
+                           text.substr(text.find("\n", text.find("groups = ")) + 1);
+  const StrategyConfig back = ParseStrategy(with, "spine.toml", {});
+  EXPECT_THAT(back.restart.groups, ElementsAre(ElementsAre("LS.qb + head")));
+  ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
 }
 
 TEST(Strategy, BihsHasTheThreeStepsOfFig414) {
