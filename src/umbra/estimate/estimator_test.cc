@@ -673,12 +673,6 @@ TEST(Estimators, RefinementLowersTheError) {
   EXPECT_LE(rb.evaluations, b->NominalEvaluations());
 }
 
-}  // namespace
-}  // namespace umbra::estimate
-
-namespace umbra::estimate {
-namespace {
-
 TEST(Estimators, RestartsFindALimbTheParticlesLost) {
   // The left arm starts raised far above the true, hanging one: one frame of diffusion (a few
   // motion-model sigmas, 12.5 degrees at most per layer) cannot bring it down, a global search
@@ -725,12 +719,6 @@ TEST(Estimators, RestartsFindALimbTheParticlesLost) {
   EXPECT_LT((hand(next.estimate) - hand(truth)).norm(), 0.05 * start_mm);
 }
 
-}  // namespace
-}  // namespace umbra::estimate
-
-namespace umbra::estimate {
-namespace {
-
 TEST(Estimators, RefineStartsKeepTheLowestError) {
   // A static truth and the tracker started on it: the previous estimate (the initial pose in
   // the first frame) scores 0 (up to the rounding of the spine coupling, ~1e-11 mm), which
@@ -740,7 +728,6 @@ TEST(Estimators, RefineStartsKeepTheLowestError) {
   const ParameterSet& set = ParameterSet::Tracking();
   const Eigen::VectorXd truth = TruePose(set, 9);
   const JointDistanceEvaluator eval(Model(), set, truth);
-  auto scratch = eval.NewScratch();
   StrategyConfig mean_only = BuiltinStrategy("bihs");
   mean_only.refine_starts = {StrategyConfig::RefineStart::kMean};
   StrategyConfig all = mean_only;
