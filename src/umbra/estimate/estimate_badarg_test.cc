@@ -179,6 +179,29 @@ TEST(EstimateBadArg, BadRefineValues) {
               HasSubstr("table"));
 }
 
+TEST(EstimateBadArg, BadBases) {
+  Caught c = ParseError("base = \"nothing\"\n");
+  EXPECT_EQ(c.source, "bad.toml");
+  EXPECT_THAT(c.where, HasSubstr("key base"));
+  EXPECT_THAT(c.message, HasSubstr("unknown built-in strategy 'nothing'"));
+  EXPECT_THAT(c.message, HasSubstr("bihs"));
+  c = ParseError("base = \"partitions\"\n");
+  EXPECT_THAT(c.message, HasSubstr("unknown built-in strategy 'partitions'"));
+  c = ParseError("base = 3\n");
+  EXPECT_THAT(c.where, HasSubstr("key base"));
+  EXPECT_THAT(c.message, HasSubstr("string"));
+  const fs::path dir = testing::ScratchDir("estimate_badarg_base");
+  std::ofstream(dir / "s.toml") << "base = \"missing.toml\"\n";
+  c = InputErrorOf([&] { LoadStrategy(dir / "s.toml"); });
+  EXPECT_EQ(c.source, (dir / "s.toml").string());
+  EXPECT_THAT(c.where, HasSubstr("key base, line 1"));
+  EXPECT_THAT(c.message, HasSubstr("cannot read"));
+  std::ofstream(dir / "chain.toml") << "base = \"bihs_turns\"\n";
+  std::ofstream(dir / "t.toml") << "base = \"chain.toml\"\n";
+  c = InputErrorOf([&] { LoadStrategy(dir / "t.toml"); });
+  EXPECT_THAT(c.message, HasSubstr("'chain.toml' has a base itself"));
+}
+
 TEST(EstimateBadArg, BadRestartValues) {
   const std::string groups = "\ngroups = [[\"upper_arm_left\"]]";
   ExpectSectionErrors(

@@ -453,10 +453,59 @@ std::vector<PartitionDef> ParsePartitions(std::string_view text, const std::stri
   return ReadPartitionTables(r, *n, "partition");
 }
 
+// `base = "NAME"` (a built-in strategy) or `base = "FILE.toml"` (relative to `base_dir`): the
+// strategy is that one with this file's keys on top. Top-level tables ([motion], [refine],
+// [schedule], ...) merge key by key, anything else (the [[stage]] list, a value) replaces the
+// base's. The base's relative partitions file resolves where the base lives, unless this file
+// names its own. One level: a base may not have a base.
+toml::table MergeBase(const Reader& r, toml::table root, std::filesystem::path& base_dir) {
+  const toml::node* b = root.get("base");
+  if (b == nullptr) return root;
+  const std::string name = r.String(*b, "base");
+  const bool is_file = name.find('/') != std::string::npos ||
+                       (name.size() > 5 && name.substr(name.size() - 5) == ".toml");
+  toml::table base;
+  std::filesystem::path base_location;  // empty: built in
+  if (!is_file) {
+    const std::string_view text =
+        name.rfind("partitions", 0) == 0 ? std::string_view() : BuiltinScheduleFile(name + ".toml");
+    if (text.empty()) {
+      std::string list;
+      for (const std::string& n : BuiltinStrategyNames()) list += (list.empty() ? "" : ", ") + n;
+      r.Fail("base", b, "unknown built-in strategy '" + name + "' (built in: " + list + ")");
+    }
+    base = ParseText(text, "builtin:" + name + ".toml");
+  } else {
+    const std::filesystem::path path =
+        base_dir.empty() ? std::filesystem::path(name) : base_dir / name;
+    const std::string where = "key base, line " + std::to_string(b->source().begin.line);
+    base = ParseText(ReadFile(path, r.source(), where), path.string());
+    base_location = path.parent_path().empty() ? "." : path.parent_path();
+  }
+  if (base.get("base") != nullptr) r.Fail("base", b, "'" + name + "' has a base itself");
+  const bool own_partitions = root.get("partitions") != nullptr || root.get("partition") != nullptr;
+  if (!own_partitions) base_dir = base_location;
+  if (own_partitions) {
+    base.erase("partitions");
+    base.erase("partition");
+  }
+  for (auto&& [key, value] : root) {
+    if (key.str() == "base") continue;
+    toml::node* mine = base.get(key.str());
+    if (mine != nullptr && mine->is_table() && value.is_table()) {
+      for (auto&& [k, v] : *value.as_table()) mine->as_table()->insert_or_assign(k, v);
+    } else {
+      base.insert_or_assign(key, value);
+    }
+  }
+  return base;
+}
+
 StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
-                             const std::filesystem::path& base_dir) {
+                             const std::filesystem::path& base_dir_in) {
   Reader r(source);
-  const toml::table root = ParseText(text, source);
+  std::filesystem::path base_dir = base_dir_in;
+  const toml::table root = MergeBase(r, ParseText(text, source), base_dir);
   r.CheckKeys(root, "",
               {"strategy", "partitions", "partition", "estimate", "budget", "motion", "refine",
                "restart", "weights", "schedule", "stage"});

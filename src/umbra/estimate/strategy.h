@@ -10,6 +10,8 @@
 //
 // File format (TOML, see data/schedules/*.toml):
 //   strategy = "bihs"                # informational name
+//   base = "bihs" | "other.toml"     # optional: start from that strategy; this file's top-level
+//                                    # tables merge key by key, other keys replace (one level)
 //   partitions = "partitions.toml"   # relative to the file (or [[partition]] tables inline)
 //   estimate = "mean"                # "mean" (Eq. 4.18) or "best" (the MAP particle)
 //   budget = 10000                   # optional: scale particle counts to this many

@@ -17,8 +17,8 @@ namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::IsSupersetOf;
 
-const std::vector<std::string> kShipped = {"apf", "apf_csd", "apf_vsd",       "bihs",
-                                           "ihs", "ps",      "bihs_adaptive", "sir"};
+const std::vector<std::string> kShipped = {"apf", "apf_csd",       "apf_vsd",    "bihs", "ihs",
+                                           "ps",  "bihs_adaptive", "bihs_turns", "sir"};
 
 fs::path ScheduleDir() { return testing::SourceDir() / "data" / "schedules"; }
 
@@ -251,6 +251,45 @@ sequences = [["everything_but_legs"]]
   EXPECT_EQ(c.partitions[0].name, "everything_but_legs");
   EXPECT_THAT(c.partitions[0].parts, ElementsAre("BEC"));
   EXPECT_EQ(c.partitions_source, (dir / "my_partitions.toml").string());
+}
+
+TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
+  // bihs_turns is BIHS with the pelvis's rotational spreads widened: [motion] merges key by key
+  // (cap_deg and translation_cap_mm stay the base's), everything else is the base's.
+  StrategyConfig turns = BuiltinStrategy("bihs_turns");
+  const StrategyConfig bihs = BuiltinStrategy("bihs");
+  EXPECT_EQ(turns.strategy, "bihs_turns");
+  EXPECT_EQ(turns.sigma_scale,
+            (std::map<std::string, double>{{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}));
+  EXPECT_EQ(turns.partitions_source, bihs.partitions_source);
+  turns.strategy = bihs.strategy;
+  turns.sigma_scale = bihs.sigma_scale;
+  ExpectSame(turns, bihs);
+
+  // A user's file on a built-in base: the base's partitions stay built in; a file base's
+  // partitions resolve next to that file; a [[stage]] list replaces the base's.
+  const fs::path dir = testing::ScratchDir("estimate_strategy_base");
+  std::ofstream(dir / "mine.toml") << "base = \"bihs\"\n[refine]\nevaluations = 10\n";
+  const StrategyConfig mine = LoadStrategy(dir / "mine.toml");
+  EXPECT_EQ(mine.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
+  EXPECT_EQ(mine.refine_evaluations, 10);
+  EXPECT_EQ(mine.refine_starts, bihs.refine_starts);
+  EXPECT_EQ(mine.stages, bihs.stages);
+  fs::create_directories(dir / "sub");
+  std::ofstream(dir / "sub" / "parts.toml")
+      << "[[partition]]\nname = \"all\"\nparameters = [\"BEC.x\"]\n";
+  std::ofstream(dir / "sub" / "base.toml")
+      << "partitions = \"parts.toml\"\n[schedule.s]\nlayers = 1\n"
+         "[[stage]]\nparticles = 10\nschedule = \"s\"\nsequences = [[\"all\"]]\n";
+  std::ofstream(dir / "derived.toml")
+      << "base = \"sub/base.toml\"\n[schedule.t]\nlayers = 2\nbeta = [4, 8]\n"
+         "[[stage]]\nparticles = 20\nschedule = \"t\"\nsequences = [[\"all\"]]\n";
+  const StrategyConfig derived = LoadStrategy(dir / "derived.toml");
+  EXPECT_EQ(derived.partitions_source, (dir / "sub" / "parts.toml").string());
+  EXPECT_EQ(derived.schedules.size(), 2u);  // s from the base, t from the file
+  ASSERT_EQ(derived.stages.size(), 1u);
+  EXPECT_EQ(derived.stages[0].particles, 20);
+  EXPECT_EQ(derived.stages[0].schedule, "t");
 }
 
 }  // namespace
