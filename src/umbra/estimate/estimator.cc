@@ -559,6 +559,7 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
         if (previous.size() == set().size()) starts.push_back(previous);
       }
     }
+    if (starts.empty()) starts.push_back(r.estimate);  // only "previous", and none known
     std::vector<CompassSearchResult> results(starts.size());
     tbb::parallel_for(size_t{0}, starts.size(), [&](size_t i) {
       results[i] = CompassSearch(evaluator, set(), starts[i], config_.refine_step * motion_.sigma(),

@@ -746,5 +746,23 @@ TEST(Estimators, RefineStartsKeepTheLowestError) {
   EXPECT_GT(rb.evaluations, ra.evaluations);
 }
 
+TEST(Estimators, APreviousStartWithoutAPreviousPoseFallsBackToTheMean) {
+  // Particles set directly (as a resumed run does before its history): no previous estimate and
+  // no initial pose, so the only start left is the weighted mean.
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 10);
+  const Eigen::VectorXd start = Perturbed(set, truth, 1.0, 10);
+  const JointDistanceEvaluator eval(Model(), set, truth);
+  StrategyConfig c = BuiltinStrategy("bihs");
+  c.refine_starts = {StrategyConfig::RefineStart::kPrevious};
+  HierarchicalEstimator est(c, set, 25.0);
+  est.SetParticles(ParticleSet::Uniform(start, 1));
+  const FrameResult r = est.Step(eval, 0, 1);
+  EXPECT_TRUE(set.WithinLimits(r.estimate));
+  EXPECT_LT(MeanJointError(Model(), set, r.estimate, truth),
+            MeanJointError(Model(), set, start, truth));
+}
+
 }  // namespace
 }  // namespace umbra::estimate
