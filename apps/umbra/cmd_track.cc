@@ -69,14 +69,17 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
       j["resumed_frames"] = summary.resumed_frames;
       j["seconds"] = summary.seconds;
       j["evaluations"] = summary.evaluations;
+      j["restarts"] = summary.restarts;
       j["out"] = summary.out.string();
       PrintJson(j);
     } else if (!global.quiet) {
       const int tracked = summary.frames - summary.resumed_frames;
-      std::printf("tracked %d frames (%d resumed) in %.1f s, %.2f s per frame, %lld evaluations\n",
-                  summary.frames, summary.resumed_frames, summary.seconds,
-                  tracked > 0 ? summary.seconds / tracked : 0.0,
-                  static_cast<long long>(summary.evaluations));
+      std::printf(
+          "tracked %d frames (%d resumed) in %.1f s, %.2f s per frame, %lld evaluations, %d limb "
+          "restarts\n",
+          summary.frames, summary.resumed_frames, summary.seconds,
+          tracked > 0 ? summary.seconds / tracked : 0.0,
+          static_cast<long long>(summary.evaluations), summary.restarts);
       std::printf("wrote %s/{motion.json,joints.csv,motion.bvh,stats.csv}\n", summary.out.c_str());
     }
     return 0;

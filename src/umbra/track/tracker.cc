@@ -301,6 +301,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
 
     summary.seconds += r.seconds;
     summary.evaluations += r.evaluations;
+    summary.restarts += r.restarts;
     if (progress) progress({frame, frame - start + 1, count, r});
   }
   summary.frames = count;

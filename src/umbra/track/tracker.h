@@ -51,6 +51,7 @@ struct TrackSummary {
   int resumed_frames = 0;  // frames taken from an earlier run
   double seconds = 0;
   std::int64_t evaluations = 0;
+  int restarts = 0;  // limbs whose global search replaced the estimate's (stats.csv restarts)
   std::filesystem::path out;
 };
 

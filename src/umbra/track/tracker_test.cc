@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "umbra/estimate/strategy.h"
 #include "umbra/eval/joint_error.h"
@@ -65,6 +67,21 @@ TEST(Tracker, WritesEveryOutputAndFollowsTheTruth) {
   std::string header;
   std::getline(stats, header);
   EXPECT_THAT(header, ::testing::StartsWith("frame,evaluations,seconds,survival,best_error"));
+  EXPECT_THAT(header, ::testing::EndsWith(",restarts"));
+  // Per frame the evaluations and the limb restarts; their sums are the summary's.
+  std::int64_t evaluations = 0;
+  int restarts = 0, rows = 0;
+  for (std::string line; std::getline(stats, line); ++rows) {
+    std::vector<std::string> cells;
+    std::stringstream cells_in(line);
+    for (std::string cell; std::getline(cells_in, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 7u) << line;
+    evaluations += std::stoll(cells[1]);
+    restarts += std::stoi(cells[6]);
+  }
+  EXPECT_EQ(rows, 6);
+  EXPECT_EQ(evaluations, s.evaluations);
+  EXPECT_EQ(restarts, s.restarts);
   // Even a small budget keeps a slow walk within a few centimetres of the truth.
   const auto e =
       eval::CompareJointTracks(io::ReadJointTrack(capture.Resolve(capture.groundtruth.joints)),
