@@ -85,20 +85,6 @@ bool MustPrecede(const body::ParameterSet& set, int p, int q) {
   return false;
 }
 
-// "a + b+c" -> {"a", "b", "c"} (validated by ParseStrategy).
-std::vector<std::string> SplitSum(const std::string& text) {
-  std::vector<std::string> out;
-  size_t begin = 0;
-  while (begin <= text.size()) {
-    const size_t end = std::min(text.find('+', begin), text.size());
-    const size_t b = text.find_first_not_of(" \t", begin);
-    const size_t e = text.find_last_not_of(" \t", end == 0 ? 0 : end - 1);
-    if (b < end && e != std::string::npos && e >= b) out.push_back(text.substr(b, e - b + 1));
-    begin = end + 1;
-  }
-  return out;
-}
-
 std::string ParamList(const body::ParameterSet& set, const std::vector<int>& params) {
   std::string out;
   for (int i : params) out += (out.empty() ? "" : ", ") + set.parameter(i).name;

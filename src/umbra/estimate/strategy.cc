@@ -295,22 +295,9 @@ Schedule ReadSchedule(const Reader& r, const toml::table& t, const std::string& 
 
 std::vector<std::string> SplitPartitions(const Reader& r, const std::string& text,
                                          const toml::node* n, const std::string& key) {
-  std::vector<std::string> out;
-  std::string cur;
-  auto flush = [&] {
-    const size_t b = cur.find_first_not_of(" \t");
-    const size_t e = cur.find_last_not_of(" \t");
-    if (b == std::string::npos) r.Fail(key, n, "empty partition name in '" + text + "'");
-    out.push_back(cur.substr(b, e - b + 1));
-    cur.clear();
-  };
-  for (char c : text) {
-    if (c == '+')
-      flush();
-    else
-      cur += c;
-  }
-  flush();
+  std::vector<std::string> out = SplitSum(text);
+  for (const std::string& name : out)
+    if (name.empty()) r.Fail(key, n, "empty partition name in '" + text + "'");
   return out;
 }
 
@@ -722,6 +709,21 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
 StrategyConfig LoadStrategy(const std::filesystem::path& file) {
   const std::string text = ReadFile(file, file.string(), "");
   return ParseStrategy(text, file.string(), file.parent_path().empty() ? "." : file.parent_path());
+}
+
+std::vector<std::string> SplitSum(std::string_view text) {
+  std::vector<std::string> out;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = std::min(text.find('+', begin), text.size());
+    const std::string_view part = text.substr(begin, end - begin);
+    const size_t b = part.find_first_not_of(" \t");
+    out.emplace_back(b == std::string_view::npos
+                         ? std::string_view()
+                         : part.substr(b, part.find_last_not_of(" \t") - b + 1));
+    if (end == text.size()) return out;
+    begin = end + 1;
+  }
 }
 
 std::string_view BuiltinScheduleFile(std::string_view filename) {

@@ -154,6 +154,10 @@ struct StrategyConfig {
   std::vector<StageDef> stages;
 };
 
+// "a + b+c" -> {"a", "b", "c"}: the names of a step or restart step, trimmed; an empty name
+// ("a + ") stays in the list as "" (ParseStrategy refuses it).
+std::vector<std::string> SplitSum(std::string_view text);
+
 // Parses a strategy. `source` names the text in errors; relative `partitions` paths resolve
 // against `base_dir`, or against the built-in files when `base_dir` is empty. Validates
 // everything that does not depend on the parameter set and throws InputError(source, "key ...")

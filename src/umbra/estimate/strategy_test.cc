@@ -253,6 +253,13 @@ sequences = [["everything_but_legs"]]
   EXPECT_EQ(c.partitions_source, (dir / "my_partitions.toml").string());
 }
 
+TEST(Strategy, SplitSumTrimsNamesAndKeepsEmptyOnes) {
+  EXPECT_THAT(SplitSum("a + b+c"), ElementsAre("a", "b", "c"));
+  EXPECT_THAT(SplitSum(" LS.qb\t"), ElementsAre("LS.qb"));
+  EXPECT_THAT(SplitSum("a + "), ElementsAre("a", ""));
+  EXPECT_THAT(SplitSum(""), ElementsAre(""));
+}
+
 TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
   // bihs_turns is BIHS with the pelvis's rotational spreads widened: [motion] merges key by key
   // (cap_deg and translation_cap_mm stay the base's), everything else is the base's.
