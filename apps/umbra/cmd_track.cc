@@ -40,8 +40,9 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Particle evaluations per frame (scales the strategy's particle counts)")
       ->check(NonNegative());
   cmd->add_flag("--refine,!--no-refine", args->options.refine,
-                "Polish each frame's estimate by the strategy's compass search ([refine]; default "
-                "on)");
+                "Run the strategy's additions to the thesis (default on): the compass-search "
+                "polish ([refine]), the limb restarts ([restart]) and the wide mixture component "
+                "of the motion model ([motion] wide_fraction)");
   cmd->add_option("--detail", args->options.detail_px,
                   "Level of detail of the model silhouettes: slices within this many pixels of "
                   "the band joining their neighbours are not drawn (0 = every slice)")

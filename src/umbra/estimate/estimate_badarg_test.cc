@@ -155,6 +155,14 @@ TEST(EstimateBadArg, BadMotionValues) {
           {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
           {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
           {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
+          {"wide_fraction = 1.0\nwide_sigma_scale = { \"BEC.rt\" = 6 }", "motion.wide_fraction",
+           "[0, 1)"},
+          {"wide_fraction = -0.1", "motion.wide_fraction", "[0, 1)"},
+          {"wide_fraction = 0.2", "motion.wide_sigma_scale", "needed"},
+          {"wide_fraction = 0.2\nwide_sigma_scale = { \"BEC.rt\" = -6 }",
+           "motion.wide_sigma_scale.BEC.rt", "positive"},
+          {"wide_fraction = 0.2\nwide_sigma_scale = { spine = 6 }", "motion.wide_sigma_scale.spine",
+           "unknown"},
           {"damping = 0.5", "motion.damping", "unknown key"},
       });
 }

@@ -56,9 +56,10 @@ double LayerValue(const std::vector<double>& list, bool adaptive, int k, int m) 
 StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
   if (o.budget > 0) c.budget = o.budget;
   if (o.estimate) c.estimate = *o.estimate;
-  if (!o.refine) {
+  if (!o.refine) {  // the thesis's strategy: Gaussian motion model, no polish, no restarts
     c.refine_evaluations = 0;
     c.restart.samples = 0;
+    c.wide_fraction = 0;
   }
   for (auto& [name, s] : c.schedules) {
     if (o.diffusion) s.diffusion = *o.diffusion;
@@ -123,6 +124,7 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
   };
   if (!config_.sigma_scale.empty()) motion_.ScaleSigma(per_parameter(config_.sigma_scale, 1.0));
   velocity_damping_ = per_parameter(config_.velocity_damping, 0.0);
+  wide_sigma_scale_ = per_parameter(config_.wide_sigma_scale, 1.0);
   std::vector<int> all(n_params);
   for (int i = 0; i < n_params; ++i) all[i] = i;
 
@@ -379,8 +381,13 @@ ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, c
       if (!s.adaptive) analyse();  // adaptive sets analysed after the previous layer
       if (!(spread > 1e-12)) mode = Diffusion::kPlain;  // a collapsed set: fall back
     }
+    // The mixture motion model's wide component, in the layer that applies the motion model.
+    Eigen::VectorXd wide_sd;
+    const bool mixture = k == 0 && mode == Diffusion::kPlain && config_.wide_fraction > 0 &&
+                         (wide_sigma_scale_(params).array() != 1.0).any();
     if (mode == Diffusion::kPlain) {
       for (int a = 0; a < d; ++a) sd[a] = std::sqrt(plain_variance) * sigma[params[a]];
+      if (mixture) wide_sd = sd.cwiseProduct(wide_sigma_scale_(params));
     } else if (mode == Diffusion::kVariance) {
       Eigen::VectorXd z_sd = z_cov.diagonal().cwiseMax(0.0).cwiseSqrt();  // VSD
       const double scale = s.adaptive ? std::sqrt(plain_variance) / z_sd.mean() : std::sqrt(ratio);
@@ -412,7 +419,10 @@ ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, c
           const Eigen::VectorXd delta = factor * z;  // Eq. 4.36-4.37
           for (int a = 0; a < d; ++a) x[params[a]] += delta[a];
         } else {
-          for (int a = 0; a < d; ++a) x[params[a]] += sd[a] * z[a];
+          // Drawn after the normals, so a strategy without a mixture draws the same poses.
+          const bool wide = mixture && rng.Uniform() < config_.wide_fraction;
+          const Eigen::VectorXd& spread = wide ? wide_sd : sd;
+          for (int a = 0; a < d; ++a) x[params[a]] += spread[a] * z[a];
         }
         set().Clamp(x);
         next.states().col(i) = x;

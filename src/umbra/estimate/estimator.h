@@ -61,8 +61,10 @@ struct EstimatorOptions {
   bool adaptive = false;  // true: every schedule becomes adaptive (4.5.3); beta / survival
                           // lists are then read as functions of the progress through the layers
   std::optional<StrategyConfig::Estimate> estimate;
-  bool refine = true;  // false: no compass-search polish ([refine]) and no limb restarts
-                       // ([restart]): the thesis's bare strategies
+  // false: the strategy as the thesis has it: no compass-search polish ([refine]), no limb
+  // restarts ([restart]) and no wide mixture component ([motion] wide_fraction).
+  bool refine = true;
+  // ([restart]): the thesis's bare strategies
 };
 
 // One step of the plan: an APF over a set of parameters.
@@ -147,6 +149,7 @@ class HierarchicalEstimator : public Estimator {
   std::vector<PlanStage> plan_;
   ParticleSet particles_;
   Eigen::VectorXd velocity_damping_;      // a of the velocity prediction, per parameter
+  Eigen::VectorXd wide_sigma_scale_;      // the mixture's wide component, per parameter
   std::vector<Eigen::VectorXd> history_;  // the last (at most two) estimates, oldest first
   Eigen::VectorXd initial_;               // the pose of Initialize (a "previous" refine start)
 };

@@ -553,6 +553,44 @@ TEST(Estimators, SigmaScaleMultipliesTheMotionSigma) {
   EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("OSL.rn")], base[set.Find("OSL.rn")]);
 }
 
+TEST(Estimators, AWideMixtureComponentScalesTheFirstLayerOfSomeParticles) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  const Eigen::VectorXd truth = TruePose(set, 21);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  const StrategyConfig plain = BuiltinStrategy("sir");
+  StrategyConfig mixed = plain;
+  mixed.wide_fraction = 0.25;
+  mixed.wide_sigma_scale["BEC.rt"] = 6.0;
+  EstimatorOptions o;
+  o.budget = 4000;
+  auto run = [&](const StrategyConfig& c) {
+    auto est = MakeEstimator(c, set, 25.0, o);
+    est->Initialize(truth);
+    est->Step(eval, 0, 7);
+    return est->particles();
+  };
+  const ParticleSet a = run(plain), b = run(mixed);
+  ASSERT_EQ(a.size(), b.size());
+  const int rt = set.Find("BEC.rt");
+  // The component is drawn after the normals, so every particle diffuses with the same z: the
+  // other parameters are the plain model's, and BEC.rt moves either as far or 6 times as far.
+  int wide = 0;
+  for (int i = 0; i < a.size(); ++i) {
+    for (int k = 0; k < set.size(); ++k)
+      if (k != rt) ASSERT_EQ(a.states()(k, i), b.states()(k, i)) << set.parameter(k).name;
+    const double da = a.states()(rt, i) - truth[rt], db = b.states()(rt, i) - truth[rt];
+    if (std::abs(db - da) < 1e-12) continue;
+    EXPECT_NEAR(db, 6.0 * da, 1e-9) << "particle " << i;
+    ++wide;
+  }
+  // Binomial count of wide particles: 4 standard deviations of n f (1 - f).
+  const double n = a.size(), mean = 0.25 * n, sd = std::sqrt(n * 0.25 * 0.75);
+  EXPECT_NEAR(wide, mean, 4 * sd);
+  // Without the strategy's additions to the thesis (umbra track --no-refine) the model is plain.
+  o.refine = false;
+  EXPECT_EQ(run(mixed).states(), run(plain).states());
+}
+
 TEST(Estimators, WorkForEveryTrackingParameterSet) {
   EstimatorOptions o;
   o.budget = 4000;

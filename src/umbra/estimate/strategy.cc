@@ -543,7 +543,9 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   }
   if (const toml::node* n = root.get("motion")) {
     const toml::table& t = r.Table(*n, "motion");
-    r.CheckKeys(t, "motion", {"cap_deg", "translation_cap_mm", "velocity_damping", "sigma_scale"});
+    r.CheckKeys(t, "motion",
+                {"cap_deg", "translation_cap_mm", "velocity_damping", "sigma_scale",
+                 "wide_fraction", "wide_sigma_scale"});
     if (const toml::node* v = t.get("cap_deg")) c.cap_deg = r.PositiveNumber(*v, "motion.cap_deg");
     if (const toml::node* v = t.get("translation_cap_mm"))
       c.translation_cap_mm = r.PositiveNumber(*v, "motion.translation_cap_mm");
@@ -568,6 +570,21 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
         c.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
       }
     }
+    if (const toml::node* v = t.get("wide_fraction")) {
+      const double f = r.Number(*v, "motion.wide_fraction");
+      if (!(f >= 0 && f < 1))
+        r.Fail("motion.wide_fraction", v, "must lie in [0, 1) (got " + Reader::Format(f) + ")");
+      c.wide_fraction = f;
+    }
+    if (const toml::node* v = t.get("wide_sigma_scale")) {
+      for (auto&& [k, f] : r.Table(*v, "motion.wide_sigma_scale")) {
+        const std::string key = "motion.wide_sigma_scale." + std::string(k.str());
+        c.wide_sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
+      }
+    }
+    if (c.wide_fraction > 0 && c.wide_sigma_scale.empty())
+      r.Fail("motion.wide_sigma_scale", n,
+             "a table of factors is needed when motion.wide_fraction is above 0");
   }
   if (const toml::node* n = root.get("refine")) {
     const toml::table& t = r.Table(*n, "refine");
@@ -690,6 +707,7 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   };
   check_names(c.velocity_damping, "motion.velocity_damping", true);
   check_names(c.sigma_scale, "motion.sigma_scale", false);
+  check_names(c.wide_sigma_scale, "motion.wide_sigma_scale", false);
   // Restart steps: partitions or single parameters, joined by '+'.
   for (size_t i = 0; i < c.restart.groups.size(); ++i)
     for (size_t j = 0; j < c.restart.groups[i].size(); ++j) {
@@ -776,8 +794,10 @@ std::string ToToml(const StrategyConfig& c) {
   o << "budget = " << c.budget << "\n\n";
   o << "[motion]\ncap_deg = " << Reader::Format(c.cap_deg)
     << "\ntranslation_cap_mm = " << Reader::Format(c.translation_cap_mm) << "\n";
-  for (const auto& [key, table] :
-       {std::pair{"velocity_damping", &c.velocity_damping}, {"sigma_scale", &c.sigma_scale}}) {
+  if (c.wide_fraction > 0) o << "wide_fraction = " << Reader::Format(c.wide_fraction) << "\n";
+  for (const auto& [key, table] : {std::pair{"velocity_damping", &c.velocity_damping},
+                                   {"sigma_scale", &c.sigma_scale},
+                                   {"wide_sigma_scale", &c.wide_sigma_scale}}) {
     if (table->empty()) continue;
     o << key << " = {";
     bool first = true;

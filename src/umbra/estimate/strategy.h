@@ -23,6 +23,10 @@
 //                                        # or per parameter / partition: { lower_torso = 0.8 }
 //             sigma_scale = { "BEC.rt" = 2.0, head = 0.5 }   # factors on Eq. 4.19's sigma of
 //                                        # a parameter or of every parameter of a partition
+//             wide_fraction = 0.2        # in [0, 1): this share of the particles (drawn per
+//             wide_sigma_scale = { "BEC.rt" = 6.0 }   # particle) diffuses with these further
+//                                        # factors in each step's first layer: a mixture
+//                                        # proposal for motions faster than Table 3.4 allows
 //   [refine]  evaluations = 2000, step = 0.5, carry = true   # compass search of the estimate
 //                                    # afterwards (local_search.h): at most this many
 //                                    # evaluations (0: none), first steps of step * the motion
@@ -119,6 +123,11 @@ struct StrategyConfig {
   // Factors on the motion model's sigma for named parameters or partitions (a parameter's own
   // entry wins over its partition's).
   std::map<std::string, double> sigma_scale;
+  // A mixture motion model: each particle diffuses, with probability wide_fraction, with its
+  // sigma further multiplied by wide_sigma_scale (by name, as sigma_scale) in the first layer of
+  // every step. 0: the plain Gaussian of Eq. 4.19.
+  double wide_fraction = 0;
+  std::map<std::string, double> wide_sigma_scale;
   Estimate estimate = Estimate::kMean;
   // Compass search of the estimate after the last stage (local_search.h): evaluations (0: none)
   // and first step as a fraction of the motion model's sigma.

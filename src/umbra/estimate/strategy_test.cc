@@ -36,6 +36,8 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.translation_cap_mm, b.translation_cap_mm);
   EXPECT_EQ(a.velocity_damping, b.velocity_damping);
   EXPECT_EQ(a.sigma_scale, b.sigma_scale);
+  EXPECT_EQ(a.wide_fraction, b.wide_fraction);
+  EXPECT_EQ(a.wide_sigma_scale, b.wide_sigma_scale);
   EXPECT_EQ(a.estimate, b.estimate);
   EXPECT_EQ(a.refine_evaluations, b.refine_evaluations);
   EXPECT_EQ(a.refine_step, b.refine_step);
@@ -93,13 +95,16 @@ TEST(Strategy, MotionTablesRoundTrip) {
   StrategyConfig c = BuiltinStrategy("apf");
   const std::string text = ToToml(c);
   const std::string motion =
-      "[motion]\nvelocity_damping = 0.25\nsigma_scale = { lower_torso = 2, \"BEC.rt\" = 3 }\n";
+      "[motion]\nvelocity_damping = 0.25\nsigma_scale = { lower_torso = 2, \"BEC.rt\" = 3 }\n"
+      "wide_fraction = 0.2\nwide_sigma_scale = { \"BEC.rn\" = 6 }\n";
   const std::string with =
       text.substr(0, text.find("[motion]")) + motion + text.substr(text.find("[weights]"));
   const StrategyConfig back = ParseStrategy(with, "motion.toml", {});
   EXPECT_EQ(back.velocity_damping, (std::map<std::string, double>{{"*", 0.25}}));
   EXPECT_EQ(back.sigma_scale,
             (std::map<std::string, double>{{"lower_torso", 2.0}, {"BEC.rt", 3.0}}));
+  EXPECT_EQ(back.wide_fraction, 0.2);
+  EXPECT_EQ(back.wide_sigma_scale, (std::map<std::string, double>{{"BEC.rn", 6.0}}));
   ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
   const StrategyConfig table =
       ParseStrategy(text.substr(0, text.find("[motion]")) +
