@@ -117,6 +117,9 @@ TEST(EstimateBadArg, BadScheduleValues) {
            {"adaptive = true\nr = 1.5", "schedule.s.r"},
            {"layers = 2\nr = 0.2", "schedule.s.r"},
            {"layer = 2", "schedule.s.layer"},
+           {"layers = 2\nsigma_scale = 6", "schedule.s.sigma_scale"},
+           {"layers = 2\nsigma_scale = { \"BEC.rt\" = 0 }", "schedule.s.sigma_scale.BEC.rt"},
+           {"layers = 2\nsigma_scale = { pelvis = 6 }", "schedule.s.sigma_scale.pelvis"},
        }) {
     SCOPED_TRACE(k.schedule);
     const Caught c = ParseError(Strategy(k.schedule, kGoodStage));

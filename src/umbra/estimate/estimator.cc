@@ -181,6 +181,7 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
           if (motion_.sigma()[i] > 0) step.active.push_back(i);
         if (step.active.empty()) continue;  // nothing to estimate in this set
         step.schedule = config_.schedules.at(def.schedule.empty() ? sd.schedule : def.schedule);
+        step.sigma = motion_.sigma().cwiseProduct(per_parameter(step.schedule.sigma_scale, 1.0));
         if (step.schedule.adaptive)
           step.particles =
               AdaptiveParticles(step.schedule, static_cast<int>(step.active.size()), branches);
@@ -349,7 +350,7 @@ ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, c
   const std::vector<int>& params = step.active;
   const int m = s.adaptive ? AdaptiveLayers(d) : s.layers;
   const double alpha_std = s.adaptive ? std::pow(s.r, 1.0 / m) : 1.0;  // Eq. 4.42
-  const Eigen::VectorXd& sigma = motion_.sigma();
+  const Eigen::VectorXd& sigma = step.sigma;
 
   ParticleSet prev = input;
   int n = step.particles;

@@ -74,7 +74,8 @@ struct PlanStep {
   std::vector<int> active;  // those with a non-zero motion sigma (d of Eq. 4.40)
   body::PartMask draw;      // parts of the partial model (4.4.2)
   Schedule schedule;
-  int particles = 0;  // per sequence (adaptive: N of Eq. 4.40, already divided by bf)
+  int particles = 0;      // per sequence (adaptive: N of Eq. 4.40, already divided by bf)
+  Eigen::VectorXd sigma;  // the motion model's sigma, times the schedule's sigma_scale
 };
 struct PlanStage {
   std::string name;

@@ -591,6 +591,52 @@ TEST(Estimators, AWideMixtureComponentScalesTheFirstLayerOfSomeParticles) {
   EXPECT_EQ(run(mixed).states(), run(plain).states());
 }
 
+TEST(Estimators, AScheduleSigmaScaleWidensOnlyTheStepsThatUseIt) {
+  const body::ParameterSet& set = body::ParameterSet::Tracking();
+  // BIHS with a second full-state sequence whose schedule searches the pelvis rotations wider.
+  StrategyConfig c = BuiltinStrategy("bihs");
+  Schedule wide = c.schedules.at("full");
+  wide.sigma_scale = {{"BEC.rt", 6.0}, {"lower_torso", 2.0}};
+  c.schedules["full_wide"] = wide;
+  c.stages[0].sequences.push_back({StepDef{{"*"}, "full_wide", 100}});
+  c.sigma_scale["BEC.rt"] = 1.5;  // [motion] factors apply to every step, and multiply
+  const HierarchicalEstimator est(c, set, 25.0);
+  const Eigen::VectorXd& sigma = est.motion().sigma();
+  const PlanStage& full = est.plan()[0];
+  ASSERT_EQ(full.sequences.size(), 2u);
+  EXPECT_EQ(full.sequences[0][0].sigma, sigma);
+  const Eigen::VectorXd& w = full.sequences[1][0].sigma;
+  for (int i = 0; i < set.size(); ++i) {
+    const std::string& name = set.parameter(i).name;
+    const double factor = name == "BEC.rt"                                          ? 6.0
+                          : name.rfind("BEC.", 0) == 0 || name.rfind("LS.", 0) == 0 ? 2.0
+                                                                                    : 1.0;
+    EXPECT_DOUBLE_EQ(w[i], factor * sigma[i]) << name;
+  }
+  for (const PlanStage& stage : est.plan())
+    for (const auto& seq : stage.sequences)
+      for (const PlanStep& step : seq)
+        if (step.schedule.sigma_scale.empty()) EXPECT_EQ(step.sigma, sigma) << step.label;
+
+  // For a strategy of one step, a schedule's factors move the particles exactly as the same
+  // factors in [motion] do.
+  const Eigen::VectorXd truth = TruePose(set, 31);
+  JointDistanceEvaluator eval(Model(), set, truth);
+  EstimatorOptions o;
+  o.budget = 1000;
+  auto run = [&](const StrategyConfig& config) {
+    auto e = MakeEstimator(config, set, 25.0, o);
+    e->Initialize(Perturbed(set, truth, 1.0, 32));
+    e->Step(eval, 0, 3);
+    return e->particles();
+  };
+  StrategyConfig by_motion = BuiltinStrategy("apf_csd"), by_schedule = by_motion;
+  by_motion.sigma_scale = {{"BEC.rt", 3.0}};
+  for (auto& [name, schedule] : by_schedule.schedules) schedule.sigma_scale = {{"BEC.rt", 3.0}};
+  EXPECT_EQ(run(by_motion).states(), run(by_schedule).states());
+  EXPECT_NE(run(by_motion).states(), run(BuiltinStrategy("apf_csd")).states());
+}
+
 TEST(Estimators, WorkForEveryTrackingParameterSet) {
   EstimatorOptions o;
   o.budget = 4000;

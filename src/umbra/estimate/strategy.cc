@@ -184,7 +184,7 @@ std::vector<PartitionDef> ReadPartitionTables(const Reader& r, const toml::node&
 Schedule ReadSchedule(const Reader& r, const toml::table& t, const std::string& key) {
   r.CheckKeys(t, key,
               {"layers", "alpha", "beta", "survival", "weight", "a", "b", "diffusion", "adaptive",
-               "r", "particles_per_dof", "min_particles"});
+               "r", "particles_per_dof", "min_particles", "sigma_scale"});
   Schedule s;
   if (const toml::node* n = t.get("adaptive")) s.adaptive = r.Bool(*n, key + ".adaptive");
   const toml::node* layers = t.get("layers");
@@ -284,6 +284,10 @@ Schedule ReadSchedule(const Reader& r, const toml::table& t, const std::string& 
     s.particles_per_dof = r.PositiveNumber(*n, key + ".particles_per_dof");
   if (const toml::node* n = t.get("min_particles"))
     s.min_particles = r.PositiveInt(*n, key + ".min_particles");
+  if (const toml::node* n = t.get("sigma_scale"))
+    for (auto&& [k, f] : r.Table(*n, key + ".sigma_scale"))
+      s.sigma_scale[std::string(k.str())] =
+          r.PositiveNumber(f, key + ".sigma_scale." + std::string(k.str()));
   if (!s.adaptive) {
     for (const char* k : {"r", "particles_per_dof", "min_particles"})
       if (t.get(k) != nullptr) r.Fail(key + "." + k, t.get(k), "needs adaptive = true");
@@ -403,6 +407,17 @@ std::string Quote(const std::string& s) {
     out += c;
   }
   return out + "\"";
+}
+
+// A table of factors by name, written inline: { "BEC.rt" = 6, head = 0.5 }.
+std::string InlineTable(const std::map<std::string, double>& table) {
+  std::string out = "{";
+  bool first = true;
+  for (const auto& [name, value] : table) {
+    out += (first ? " " : ", ") + Quote(name) + " = " + Reader::Format(value);
+    first = false;
+  }
+  return out + " }";
 }
 
 std::string Numbers(const std::vector<double>& v) {
@@ -694,20 +709,22 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     c.stages.push_back(ReadStage(r, r.Table(arr[i], key), key));
   }
   ValidateStages(r, root, c);
-  // Names in [motion] tables: a partition or a parameter ("*": every parameter, damping only).
+  // Names in [motion] and schedule sigma_scale tables: a partition or a parameter ("*": every
+  // parameter, damping only).
   auto check_names = [&](const std::map<std::string, double>& table, const std::string& key,
-                         bool star) {
+                         bool star, const toml::node* where) {
     for (const auto& [name, value] : table) {
       bool known = KnownParameter(name) || (star && name == "*");
       for (const PartitionDef& d : c.partitions) known |= d.name == name;
-      if (!known)
-        r.Fail(key + "." + name, root.get("motion"),
-               "unknown partition or parameter '" + name + "'");
+      if (!known) r.Fail(key + "." + name, where, "unknown partition or parameter '" + name + "'");
     }
   };
-  check_names(c.velocity_damping, "motion.velocity_damping", true);
-  check_names(c.sigma_scale, "motion.sigma_scale", false);
-  check_names(c.wide_sigma_scale, "motion.wide_sigma_scale", false);
+  check_names(c.velocity_damping, "motion.velocity_damping", true, root.get("motion"));
+  check_names(c.sigma_scale, "motion.sigma_scale", false, root.get("motion"));
+  check_names(c.wide_sigma_scale, "motion.wide_sigma_scale", false, root.get("motion"));
+  for (const auto& [name, schedule] : c.schedules)
+    check_names(schedule.sigma_scale, "schedule." + name + ".sigma_scale", false,
+                root["schedule"][name].node());
   // Restart steps: partitions or single parameters, joined by '+'.
   for (size_t i = 0; i < c.restart.groups.size(); ++i)
     for (size_t j = 0; j < c.restart.groups[i].size(); ++j) {
@@ -798,14 +815,7 @@ std::string ToToml(const StrategyConfig& c) {
   for (const auto& [key, table] : {std::pair{"velocity_damping", &c.velocity_damping},
                                    {"sigma_scale", &c.sigma_scale},
                                    {"wide_sigma_scale", &c.wide_sigma_scale}}) {
-    if (table->empty()) continue;
-    o << key << " = {";
-    bool first = true;
-    for (const auto& [name, value] : *table) {
-      o << (first ? " " : ", ") << Quote(name) << " = " << Reader::Format(value);
-      first = false;
-    }
-    o << " }\n";
+    if (!table->empty()) o << key << " = " << InlineTable(*table) << "\n";
   }
   o << "\n";
   if (c.refine_evaluations > 0)
@@ -849,7 +859,9 @@ std::string ToToml(const StrategyConfig& c) {
       o << "survival = " << Numbers(s.survival) << "\n";
     else
       o << "beta = " << Numbers(s.beta) << "\n";
-    o << "diffusion = " << Quote(std::string(DiffusionName(s.diffusion))) << "\n\n";
+    o << "diffusion = " << Quote(std::string(DiffusionName(s.diffusion))) << "\n";
+    if (!s.sigma_scale.empty()) o << "sigma_scale = " << InlineTable(s.sigma_scale) << "\n";
+    o << "\n";
   }
   for (const StageDef& st : c.stages) {
     o << "[[stage]]\nname = " << Quote(st.name) << "\n";

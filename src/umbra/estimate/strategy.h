@@ -50,6 +50,8 @@
 //     weight = "power" | "ab", a, b  # Eq. 4.29 or Eq. 4.30
 //     diffusion = "plain" | "variance" | "covariance"   (4.4.1.1, Eq. 4.33-4.37)
 //     adaptive = true, r = 0.1, particles_per_dof = 20, min_particles = 20   (4.5.3)
+//     sigma_scale = { "BEC.rt" = 6.0 }   # factors on the motion sigma in the steps that run
+//                                    # this schedule, on top of [motion] sigma_scale
 //   [[stage]]
 //     name = "legs"
 //     particles = 400                # total over the stage's sequences
@@ -87,6 +89,9 @@ struct Schedule {
   double r = 0.1;                   // Eq. 4.42: aspired ratio of last to first diffusion std
   double particles_per_dof = 20.0;  // Eq. 4.40: N = particles_per_dof * d / bf
   int min_particles = 20;
+  // Factors on the motion model's sigma in the steps run with this schedule, by parameter or
+  // partition name as [motion] sigma_scale (on top of it): one BIHS branch may search wider.
+  std::map<std::string, double> sigma_scale;
 
   bool operator==(const Schedule&) const = default;
 };

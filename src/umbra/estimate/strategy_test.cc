@@ -106,6 +106,10 @@ TEST(Strategy, MotionTablesRoundTrip) {
   EXPECT_EQ(back.wide_fraction, 0.2);
   EXPECT_EQ(back.wide_sigma_scale, (std::map<std::string, double>{{"BEC.rn", 6.0}}));
   ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
+  // A schedule's own factors round-trip too.
+  StrategyConfig wide = back;
+  wide.schedules.begin()->second.sigma_scale = {{"lower_torso", 4.0}, {"BEC.rb", 2.5}};
+  ExpectSame(wide, ParseStrategy(ToToml(wide), "wide", {}));
   const StrategyConfig table =
       ParseStrategy(text.substr(0, text.find("[motion]")) +
                         "[motion]\nvelocity_damping = { \"*\" = 0.1, lower_torso = 0.9 }\n" +
