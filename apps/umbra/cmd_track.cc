@@ -41,8 +41,8 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
       ->check(NonNegative());
   cmd->add_flag("--refine,!--no-refine", args->options.refine,
                 "Run the strategy's additions to the thesis (default on): the compass-search "
-                "polish ([refine]), the limb restarts ([restart]) and the wide mixture component "
-                "of the motion model ([motion] wide_fraction)");
+                "polish ([refine]), the limb restarts ([restart]), the wide mixture component "
+                "of the motion model ([motion] wide_fraction) and the retries ([retry])");
   cmd->add_option("--detail", args->options.detail_px,
                   "Level of detail of the model silhouettes: slices within this many pixels of "
                   "the band joining their neighbours are not drawn (0 = every slice)")
@@ -71,16 +71,17 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
       j["seconds"] = summary.seconds;
       j["evaluations"] = summary.evaluations;
       j["restarts"] = summary.restarts;
+      j["retries"] = summary.retries;
       j["out"] = summary.out.string();
       PrintJson(j);
     } else if (!global.quiet) {
       const int tracked = summary.frames - summary.resumed_frames;
       std::printf(
           "tracked %d frames (%d resumed) in %.1f s, %.2f s per frame, %lld evaluations, %d limb "
-          "restarts\n",
+          "restarts, %d retried frames\n",
           summary.frames, summary.resumed_frames, summary.seconds,
           tracked > 0 ? summary.seconds / tracked : 0.0,
-          static_cast<long long>(summary.evaluations), summary.restarts);
+          static_cast<long long>(summary.evaluations), summary.restarts, summary.retries);
       std::printf("wrote %s/{motion.json,joints.csv,motion.bvh,stats.csv}\n", summary.out.c_str());
     }
     return 0;

@@ -190,6 +190,22 @@ TEST(EstimateBadArg, BadRefineValues) {
               HasSubstr("table"));
 }
 
+TEST(EstimateBadArg, BadRetryValues) {
+  ExpectSectionErrors(
+      "retry", {
+                   {"error_ratio = 0.5", "retry.error_ratio", "at least 1"},
+                   {"error_ratio = -1", "retry.error_ratio", "at least 1"},
+                   {"error_ratio = nan", "retry.error_ratio", "finite"},
+                   {"error_ratio = inf", "retry.error_ratio", "finite"},
+                   {"error_ratio = \"high\"", "retry.error_ratio", "number"},
+                   {"frames = 0", "retry.frames", "[1, 1000]"},
+                   {"frames = 2.5", "retry.frames", "integer"},
+                   {"sigma_scale = { \"BEC.rt\" = 0 }", "retry.sigma_scale.BEC.rt", "positive"},
+                   {"sigma_scale = { spine = 6 }", "retry.sigma_scale.spine", "unknown"},
+                   {"ratio = 1.5", "retry.ratio", "unknown key"},
+               });
+}
+
 TEST(EstimateBadArg, BadBases) {
   Caught c = ParseError("base = \"nothing\"\n");
   EXPECT_EQ(c.source, "bad.toml");

@@ -60,6 +60,7 @@ StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
     c.refine_evaluations = 0;
     c.restart.samples = 0;
     c.wide_fraction = 0;
+    c.retry.error_ratio = 0;
   }
   for (auto& [name, s] : c.schedules) {
     if (o.diffusion) s.diffusion = *o.diffusion;
@@ -98,6 +99,7 @@ struct HierarchicalEstimator::Run {
   const Evaluator& evaluator;
   int frame;
   std::uint64_t seed;
+  std::uint64_t pass;  // 0, or 1 for the [retry] pass (keys its random numbers apart)
   tbb::enumerable_thread_specific<std::unique_ptr<Evaluator::Scratch>> scratch;
   FrameResult result;
   double survival_sum = 0;
@@ -302,6 +304,13 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
     }
     apply(best_factor);
   }
+  if (config_.retry.error_ratio > 0) {
+    const Eigen::VectorXd factors = per_parameter(config_.retry.sigma_scale, 1.0);
+    retry_plan_ = plan_;
+    for (PlanStage& stage : retry_plan_)
+      for (auto& seq : stage.sequences)
+        for (PlanStep& step : seq) step.sigma = step.sigma.cwiseProduct(factors);
+  }
 }
 
 std::int64_t HierarchicalEstimator::NominalEvaluations() const {
@@ -325,6 +334,7 @@ void HierarchicalEstimator::Initialize(const Eigen::VectorXd& pose) {
   set().Clamp(p);
   particles_ = ParticleSet::Uniform(p, 1);
   history_.clear();
+  error_history_.clear();
   initial_ = p;
 }
 
@@ -333,6 +343,12 @@ void HierarchicalEstimator::SetHistory(std::vector<Eigen::VectorXd> estimates) {
     UMBRA_CHECK(e.size() == set().size(), "estimate does not match the parameter set");
   if (estimates.size() > 2) estimates.erase(estimates.begin(), estimates.end() - 2);
   history_ = std::move(estimates);
+}
+
+void HierarchicalEstimator::SetErrorHistory(std::vector<double> errors) {
+  const size_t keep = static_cast<size_t>(config_.retry.frames);
+  if (errors.size() > keep) errors.erase(errors.begin(), errors.end() - keep);
+  error_history_ = std::move(errors);
 }
 
 void HierarchicalEstimator::SetParticles(ParticleSet particles) {
@@ -399,10 +415,10 @@ ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, c
                z_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();  // Eq. 4.35-4.36
     }
 
-    const std::uint64_t key =
-        HashKey({run.seed, static_cast<std::uint64_t>(run.frame), static_cast<std::uint64_t>(stage),
-                 static_cast<std::uint64_t>(sequence), static_cast<std::uint64_t>(step_index),
-                 static_cast<std::uint64_t>(k)});
+    const std::uint64_t key = HashKey(
+        {run.seed, static_cast<std::uint64_t>(run.frame),
+         static_cast<std::uint64_t>(stage) + (run.pass << 32), static_cast<std::uint64_t>(sequence),
+         static_cast<std::uint64_t>(step_index), static_cast<std::uint64_t>(k)});
     KeyedRng resample_rng(HashKey({key, ~0ULL}));
     const std::vector<int> parent = SystematicResample(prev.weights(), n, resample_rng.Uniform());
 
@@ -474,25 +490,10 @@ ParticleSet HierarchicalEstimator::RunStep(Run& run, const ParticleSet& input, c
   return prev;
 }
 
-FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, std::uint64_t seed) {
-  UMBRA_CHECK(!particles_.empty(), "Step() before Initialize() or SetParticles()");
-  const auto t0 = std::chrono::steady_clock::now();
-  Run run{evaluator, frame, seed, {}, {}, 0.0};
-  ParticleSet current = particles_;
-  run.result.predicted = Eigen::VectorXd::Zero(set().size());
-  if (history_.size() == 2 && (velocity_damping_.array() != 0).any()) {
-    // Damped constant-velocity prediction: x_t = x_{t-1} + a (x_{t-1} - x_{t-2}) moves every
-    // particle before the first layer diffuses it with Eq. 4.19 (a = 0: the static model).
-    run.result.predicted =
-        velocity_damping_.cwiseProduct(motion_.Velocity(history_[1], history_[0]));
-    for (int i = 0; i < current.size(); ++i) {
-      Eigen::VectorXd x = current.states().col(i) + run.result.predicted;
-      set().Clamp(x);
-      current.states().col(i) = x;
-    }
-  }
-  for (int s = 0; s < static_cast<int>(plan_.size()); ++s) {
-    const PlanStage& stage = plan_[s];
+HierarchicalEstimator::Pass HierarchicalEstimator::RunPass(
+    Run& run, ParticleSet current, const std::vector<PlanStage>& plan) const {
+  for (int s = 0; s < static_cast<int>(plan.size()); ++s) {
+    const PlanStage& stage = plan[s];
     const int branches = static_cast<int>(stage.sequences.size());
     ParticleSet merged;
     for (int q = 0; q < branches; ++q) {
@@ -511,28 +512,27 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
     }
     current = std::move(merged);
   }
-  particles_ = std::move(current);
 
-  FrameResult& r = run.result;
-  const int best = particles_.BestIndex();
-  r.best = particles_.states().col(best);
-  r.best_error = particles_.errors()[best];
-  r.estimate = config_.estimate == StrategyConfig::Estimate::kBest
-                   ? r.best
-                   : particles_.Mean(motion_.wraps());
-  set().Clamp(r.estimate);
-  double estimate_error = -1;  // of r.estimate with the full model, once known
+  Pass p;
+  p.particles = std::move(current);
+  const int best = p.particles.BestIndex();
+  p.best = p.particles.states().col(best);
+  p.best_error = p.particles.errors()[best];
+  p.estimate = config_.estimate == StrategyConfig::Estimate::kBest
+                   ? p.best
+                   : p.particles.Mean(motion_.wraps());
+  set().Clamp(p.estimate);
   // The particles follow a polished or restarted estimate, so the next frame starts from it.
   auto move_to = [&](const Eigen::VectorXd& pose) {
     if (config_.refine_carry) {
-      const Eigen::VectorXd delta = pose - r.estimate;
-      for (int i = 0; i < particles_.size(); ++i) {
-        Eigen::VectorXd x = particles_.states().col(i) + delta;
+      const Eigen::VectorXd delta = pose - p.estimate;
+      for (int i = 0; i < p.particles.size(); ++i) {
+        Eigen::VectorXd x = p.particles.states().col(i) + delta;
         set().Clamp(x);
-        particles_.states().col(i) = x;
+        p.particles.states().col(i) = x;
       }
     }
-    r.estimate = pose;
+    p.estimate = pose;
   };
   if (refine_evaluations_ > 0) {
     CompassSearchOptions search;
@@ -541,7 +541,7 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
     if (config_.refine_directions > 0) {
       std::vector<int> all(set().size());
       for (int k = 0; k < set().size(); ++k) all[k] = k;
-      directions = PrincipalDirections(particles_.Covariance(r.estimate, all, motion_.wraps()),
+      directions = PrincipalDirections(p.particles.Covariance(p.estimate, all, motion_.wraps()),
                                        config_.refine_directions, config_.refine_direction_step);
     }
     // Every start is searched (in parallel, each serially: deterministic); the lowest error
@@ -549,44 +549,94 @@ FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, s
     // limb lies between them, and the previous estimate beats both when the set drifted off.
     std::vector<Eigen::VectorXd> starts;
     for (const StrategyConfig::RefineStart start : config_.refine_starts) {
-      if (start == StrategyConfig::RefineStart::kMean) starts.push_back(r.estimate);
-      if (start == StrategyConfig::RefineStart::kBest) starts.push_back(r.best);
+      if (start == StrategyConfig::RefineStart::kMean) starts.push_back(p.estimate);
+      if (start == StrategyConfig::RefineStart::kBest) starts.push_back(p.best);
       if (start == StrategyConfig::RefineStart::kPrevious) {
         const Eigen::VectorXd& previous = history_.empty() ? initial_ : history_.back();
         if (previous.size() == set().size()) starts.push_back(previous);
       }
     }
-    if (starts.empty()) starts.push_back(r.estimate);  // only "previous", and none known
+    if (starts.empty()) starts.push_back(p.estimate);  // only "previous", and none known
     std::vector<CompassSearchResult> results(starts.size());
     tbb::parallel_for(size_t{0}, starts.size(), [&](size_t i) {
-      results[i] = CompassSearch(evaluator, set(), starts[i], config_.refine_step * motion_.sigma(),
-                                 search, directions);
+      results[i] = CompassSearch(run.evaluator, set(), starts[i],
+                                 config_.refine_step * motion_.sigma(), search, directions);
     });
     size_t pick = 0;
     for (size_t i = 0; i < results.size(); ++i) {
-      r.evaluations += results[i].evaluations;
+      run.result.evaluations += results[i].evaluations;
       if (results[i].error < results[pick].error) pick = i;
     }
     const CompassSearchResult& polished = results[pick];
     move_to(polished.pose);
-    estimate_error = polished.error;
+    p.estimate_error = polished.error;
   }
-  if (!restart_groups_.empty() && estimate_error < 0) {
-    estimate_error = evaluator.Error(r.estimate, body::PartMask().set(), *evaluator.NewScratch());
-    ++r.evaluations;
+  if ((!restart_groups_.empty() || config_.retry.error_ratio > 0) && p.estimate_error < 0) {
+    p.estimate_error =
+        run.evaluator.Error(p.estimate, body::PartMask().set(), *run.evaluator.NewScratch());
+    ++run.result.evaluations;
   }
   for (size_t g = 0; g < restart_groups_.size(); ++g) {
     const RestartResult found =
-        RestartSearch(evaluator, set(), r.estimate, estimate_error, restart_groups_[g].steps,
+        RestartSearch(run.evaluator, set(), p.estimate, p.estimate_error, restart_groups_[g].steps,
                       restart_groups_[g].polish_step, restart_options_,
-                      HashKey({run.seed, static_cast<std::uint64_t>(run.frame), 0x7265737461ULL,
-                               static_cast<std::uint64_t>(g)}));
-    r.evaluations += found.evaluations;
+                      HashKey({run.seed, static_cast<std::uint64_t>(run.frame),
+                               0x7265737461ULL + run.pass, static_cast<std::uint64_t>(g)}));
+    run.result.evaluations += found.evaluations;
     if (!found.improved) continue;
     // A lower error than the particle set's polished estimate: the limb was lost.
-    ++r.restarts;
+    ++p.restarts;
     move_to(found.pose);
-    estimate_error = found.error;
+    p.estimate_error = found.error;
+  }
+  return p;
+}
+
+FrameResult HierarchicalEstimator::Step(const Evaluator& evaluator, int frame, std::uint64_t seed) {
+  UMBRA_CHECK(!particles_.empty(), "Step() before Initialize() or SetParticles()");
+  const auto t0 = std::chrono::steady_clock::now();
+  Run run{evaluator, frame, seed, 0, {}, {}, 0.0};
+  ParticleSet current = particles_;
+  run.result.predicted = Eigen::VectorXd::Zero(set().size());
+  if (history_.size() == 2 && (velocity_damping_.array() != 0).any()) {
+    // Damped constant-velocity prediction: x_t = x_{t-1} + a (x_{t-1} - x_{t-2}) moves every
+    // particle before the first layer diffuses it with Eq. 4.19 (a = 0: the static model).
+    run.result.predicted =
+        velocity_damping_.cwiseProduct(motion_.Velocity(history_[1], history_[0]));
+    for (int i = 0; i < current.size(); ++i) {
+      Eigen::VectorXd x = current.states().col(i) + run.result.predicted;
+      set().Clamp(x);
+      current.states().col(i) = x;
+    }
+  }
+  Pass pass = RunPass(run, current, plan_);
+  // [retry]: a frame whose error stands out from the recent ones is sampled again with wider
+  // spreads from the same set; the lower error wins (the first pass on a tie).
+  if (config_.retry.error_ratio > 0 && !error_history_.empty()) {
+    std::vector<double> recent = error_history_;
+    std::nth_element(recent.begin(), recent.begin() + recent.size() / 2, recent.end());
+    const double median = recent[recent.size() / 2];
+    if (pass.estimate_error > config_.retry.error_ratio * median) {
+      run.pass = 1;
+      Pass second = RunPass(run, current, retry_plan_);
+      run.result.retried = true;
+      if (second.estimate_error < pass.estimate_error) {
+        pass = std::move(second);
+        run.result.retry_won = true;
+      }
+    }
+  }
+  particles_ = std::move(pass.particles);
+  FrameResult& r = run.result;
+  r.estimate = std::move(pass.estimate);
+  r.best = std::move(pass.best);
+  r.best_error = pass.best_error;
+  r.estimate_error = pass.estimate_error;
+  r.restarts = pass.restarts;
+  if (config_.retry.error_ratio > 0) {
+    error_history_.push_back(pass.estimate_error);
+    if (static_cast<int>(error_history_.size()) > config_.retry.frames)
+      error_history_.erase(error_history_.begin());
   }
   history_.push_back(r.estimate);
   if (history_.size() > 2) history_.erase(history_.begin());

@@ -48,8 +48,13 @@ struct FrameResult {
   double survival_mean = 0;  // mean of D/N over all layers (Eq. 4.28)
   double survival_last = 0;  // D/N of the final set
   int layers = 0;            // layers run (all stages, sequences and steps)
-  int restarts = 0;          // limbs whose global search ([restart]) replaced the estimate's
-  double seconds = 0;        // wall time of Step()
+  // The estimate's error with the full model after the polish and the restarts; -1 when the
+  // strategy has neither (nor [retry]), which would be the only reason to compute it.
+  double estimate_error = -1;
+  int restarts = 0;        // limbs whose global search ([restart]) replaced the estimate's
+  bool retried = false;    // the frame was sampled a second time ([retry])
+  bool retry_won = false;  // ... and the second pass gave the lower error
+  double seconds = 0;      // wall time of Step()
   std::vector<LayerStats> layer_stats;
 };
 
@@ -101,7 +106,12 @@ class Estimator {
   // observation scored by `evaluator`. `frame` and `seed` key the random numbers. UMBRA_CHECKs
   // that Initialize or SetParticles was called.
   virtual FrameResult Step(const Evaluator& evaluator, int frame, std::uint64_t seed) = 0;
-  // Evaluations one Step() makes (adaptive sets: the most it can make).
+  // The estimates' errors (FrameResult::estimate_error) of the frames before the next Step(),
+  // oldest first, which [retry] compares the next frame's error with. A resumed run passes the
+  // errors it wrote. Initialize() clears them.
+  virtual void SetErrorHistory(std::vector<double> errors) = 0;
+  // Evaluations one Step() makes (adaptive sets: the most it can make; a [retry] pass, when a
+  // frame needs one, adds about as many again).
   virtual std::int64_t NominalEvaluations() const = 0;
 };
 
@@ -120,6 +130,7 @@ class HierarchicalEstimator : public Estimator {
   void Initialize(const Eigen::VectorXd& pose) override;
   void SetParticles(ParticleSet particles) override;
   void SetHistory(std::vector<Eigen::VectorXd> estimates) override;
+  void SetErrorHistory(std::vector<double> errors) override;
   const ParticleSet& particles() const override { return particles_; }
   FrameResult Step(const Evaluator& evaluator, int frame, std::uint64_t seed) override;
   std::int64_t NominalEvaluations() const override;
@@ -131,6 +142,14 @@ class HierarchicalEstimator : public Estimator {
 
  private:
   struct Run;
+  // One pass over a frame: the stages of `plan` from `start`, then the polish and the restarts.
+  struct Pass {
+    ParticleSet particles;
+    Eigen::VectorXd estimate, best;
+    double best_error = 0, estimate_error = -1;
+    int restarts = 0;
+  };
+  Pass RunPass(Run& run, ParticleSet start, const std::vector<PlanStage>& plan) const;
   // One APF (Alg. 4.4) over the step's parameters, starting from `input`.
   ParticleSet RunStep(Run& run, const ParticleSet& input, const PlanStep& step, int stage,
                       int sequence, int step_index) const;
@@ -148,6 +167,8 @@ class HierarchicalEstimator : public Estimator {
   RestartOptions restart_options_;  // scaled with the particle counts
   PartitionTable table_;
   std::vector<PlanStage> plan_;
+  std::vector<PlanStage> retry_plan_;  // plan_ with [retry] sigma_scale's spreads
+  std::vector<double> error_history_;  // the last [retry] frames' estimate errors, oldest first
   ParticleSet particles_;
   Eigen::VectorXd velocity_damping_;      // a of the velocity prediction, per parameter
   Eigen::VectorXd wide_sigma_scale_;      // the mixture's wide component, per parameter

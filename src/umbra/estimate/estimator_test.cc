@@ -9,6 +9,7 @@
 #include <tbb/global_control.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -828,6 +829,100 @@ TEST(Estimators, RefineStartsKeepTheLowestError) {
   EXPECT_EQ(b.NominalEvaluations() - a.NominalEvaluations(), 2 * 2000);
   EXPECT_LE(rb.evaluations, b.NominalEvaluations());
   EXPECT_GT(rb.evaluations, ra.evaluations);
+}
+
+TEST(Estimators, ARetryKeepsTheLowerErrorOfItsTwoPasses) {
+  // The truth turns 10 motion-model sigmas about the up axis between two frames (the dance's
+  // pirouettes turn up to 16 times Table 3.4's limit): the first pass, with the table's spreads,
+  // lags behind; the retry, with six times the pelvis's rotational spreads, catches up.
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
+  const Eigen::VectorXd still = TruePose(set, 31);
+  Eigen::VectorXd turned = still;
+  turned[set.Find("BEC.rt")] += 10 * sigma[set.Find("BEC.rt")];
+  StrategyConfig plain = BuiltinStrategy("apf_csd");
+  StrategyConfig retry = plain;
+  retry.retry = {1.5, 10, {{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}};
+  EstimatorOptions o;
+  o.budget = 1000;
+  HierarchicalEstimator with(retry, set, 25.0, o);
+  with.Initialize(still);
+  std::vector<double> errors;
+  for (int frame = 0; frame < 4; ++frame) {
+    const JointDistanceEvaluator eval(Model(), set, frame == 0 ? still : turned);
+    // The same frame without [retry], from the same particles: the first pass.
+    HierarchicalEstimator without(plain, set, 25.0, o);
+    without.SetParticles(with.particles());
+    const FrameResult a = without.Step(eval, frame, 5);
+    const FrameResult b = with.Step(eval, frame, 5);
+    SCOPED_TRACE(frame);
+    EXPECT_EQ(a.estimate_error, -1);  // apf_csd alone has no reason to compute it
+    EXPECT_DOUBLE_EQ(b.estimate_error,
+                     eval.Error(b.estimate, PartMask().set(), *eval.NewScratch()));
+    // No reference before the first frame; then a retry exactly when the error stands out.
+    const bool stands_out =
+        !errors.empty() && eval.Error(a.estimate, PartMask().set(), *eval.NewScratch()) >
+                               1.5 * errors[errors.size() / 2];
+    EXPECT_EQ(b.retried, stands_out);
+    EXPECT_LE(b.estimate_error, eval.Error(a.estimate, PartMask().set(), *eval.NewScratch()));
+    if (!b.retry_won) {
+      EXPECT_EQ(b.estimate, a.estimate);  // the first pass is the plain strategy's frame
+      EXPECT_EQ(b.evaluations, a.evaluations + 1 + (b.retried ? a.evaluations + 1 : 0));
+    }
+    errors.push_back(b.estimate_error);
+    std::sort(errors.begin(), errors.end());
+    if (frame == 1) {
+      // The turn: retried, and the wider pass wins by far.
+      EXPECT_TRUE(b.retried);
+      EXPECT_TRUE(b.retry_won);
+      EXPECT_LT(MeanJointError(Model(), set, b.estimate, turned),
+                0.5 * MeanJointError(Model(), set, a.estimate, turned));
+    }
+  }
+}
+
+TEST(Estimators, RetriesNeedTheErrorsOfTheLastFramesOnResume) {
+  using namespace body;
+  const ParameterSet& set = ParameterSet::Tracking();
+  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
+  const Eigen::VectorXd still = TruePose(set, 32);
+  Eigen::VectorXd turned = still;
+  turned[set.Find("BEC.rt")] -= 10 * sigma[set.Find("BEC.rt")];
+  StrategyConfig c = BuiltinStrategy("apf_csd");
+  c.retry = {1.5, 2, {{"BEC.rt", 6.0}}};
+  EstimatorOptions o;
+  o.budget = 1000;
+  const JointDistanceEvaluator at_still(Model(), set, still), at_turned(Model(), set, turned);
+  HierarchicalEstimator est(c, set, 25.0, o);
+  est.Initialize(still);
+  const FrameResult r0 = est.Step(at_still, 0, 2);
+  const FrameResult r1 = est.Step(at_still, 1, 2);
+  const ParticleSet after_1 = est.particles();
+  const FrameResult r2 = est.Step(at_turned, 2, 2);
+  ASSERT_TRUE(r2.retried);
+  // Resumed with the particles, the estimates and their errors: frame 2 again, bit for bit.
+  HierarchicalEstimator resumed(c, set, 25.0, o);
+  resumed.SetParticles(after_1);
+  resumed.SetHistory({r0.estimate, r1.estimate});
+  resumed.SetErrorHistory({123.0, r0.estimate_error, r1.estimate_error});  // the last 2 count
+  const FrameResult again = resumed.Step(at_turned, 2, 2);
+  EXPECT_TRUE(again.retried);
+  EXPECT_EQ(again.estimate, r2.estimate);
+  EXPECT_EQ(again.evaluations, r2.evaluations);
+  // Without them there is nothing to compare with, so no retry; as after Initialize().
+  HierarchicalEstimator forgetful(c, set, 25.0, o);
+  forgetful.SetParticles(after_1);
+  EXPECT_FALSE(forgetful.Step(at_turned, 2, 2).retried);
+  // --no-refine (the thesis's strategy) switches retries off.
+  EstimatorOptions bare = o;
+  bare.refine = false;
+  HierarchicalEstimator thesis(c, set, 25.0, bare);
+  thesis.SetParticles(after_1);
+  thesis.SetErrorHistory({r0.estimate_error, r1.estimate_error});
+  const FrameResult t = thesis.Step(at_turned, 2, 2);
+  EXPECT_FALSE(t.retried);
+  EXPECT_EQ(t.estimate_error, -1);
 }
 
 TEST(Estimators, APreviousStartWithoutAPreviousPoseFallsBackToTheMean) {

@@ -510,7 +510,7 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   const toml::table root = MergeBase(r, ParseText(text, source), base_dir);
   r.CheckKeys(root, "",
               {"strategy", "partitions", "partition", "estimate", "budget", "motion", "refine",
-               "restart", "weights", "schedule", "stage"});
+               "restart", "retry", "weights", "schedule", "stage"});
   StrategyConfig c;
   c.source = source;
   if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
@@ -674,6 +674,28 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     if (c.restart.samples > 0 && c.restart.groups.empty())
       r.Fail("restart.groups", n, "missing (samples > 0 needs groups of partitions)");
   }
+  if (const toml::node* n = root.get("retry")) {
+    const toml::table& t = r.Table(*n, "retry");
+    r.CheckKeys(t, "retry", {"error_ratio", "frames", "sigma_scale"});
+    if (const toml::node* v = t.get("error_ratio")) {
+      const double ratio = r.Number(*v, "retry.error_ratio");
+      if (!(ratio == 0 || (ratio >= 1 && std::isfinite(ratio))))
+        r.Fail("retry.error_ratio", v,
+               "must be 0 (no retries) or at least 1 (got " + Reader::Format(ratio) + ")");
+      c.retry.error_ratio = ratio;
+    }
+    if (const toml::node* v = t.get("frames")) {
+      const std::int64_t f = r.Integer(*v, "retry.frames");
+      if (f < 1 || f > 1000) r.Fail("retry.frames", v, "must lie in [1, 1000]");
+      c.retry.frames = static_cast<int>(f);
+    }
+    if (const toml::node* v = t.get("sigma_scale")) {
+      for (auto&& [k, f] : r.Table(*v, "retry.sigma_scale")) {
+        const std::string key = "retry.sigma_scale." + std::string(k.str());
+        c.retry.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
+      }
+    }
+  }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
     r.CheckKeys(t, "weights", {"function", "beta", "a", "b"});
@@ -722,6 +744,7 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   check_names(c.velocity_damping, "motion.velocity_damping", true, root.get("motion"));
   check_names(c.sigma_scale, "motion.sigma_scale", false, root.get("motion"));
   check_names(c.wide_sigma_scale, "motion.wide_sigma_scale", false, root.get("motion"));
+  check_names(c.retry.sigma_scale, "retry.sigma_scale", false, root.get("retry"));
   for (const auto& [name, schedule] : c.schedules)
     check_names(schedule.sigma_scale, "schedule." + name + ".sigma_scale", false,
                 root["schedule"][name].node());
@@ -831,6 +854,13 @@ std::string ToToml(const StrategyConfig& c) {
     for (size_t i = 0; i < c.restart.groups.size(); ++i)
       o << (i ? ", " : "") << Names(c.restart.groups[i]);
     o << "]\n\n";
+  }
+  if (c.retry != StrategyConfig::Retry{}) {
+    o << "[retry]\nerror_ratio = " << Reader::Format(c.retry.error_ratio)
+      << "\nframes = " << c.retry.frames << "\n";
+    if (!c.retry.sigma_scale.empty())
+      o << "sigma_scale = " << InlineTable(c.retry.sigma_scale) << "\n";
+    o << "\n";
   }
   o << "[weights]\n";
   if (c.merge_weights.kind == WeightFunction::Kind::kPower)

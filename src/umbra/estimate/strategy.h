@@ -38,6 +38,10 @@
 //             groups = [["upper_arm_left", "lower_arm_left"], ["LS.qb + US.qb"], ...]
 //                                    # global search of each group after the polish
 //                                    # (RestartSearch); a step names partitions or parameters
+//   [retry]   error_ratio = 1.3, frames = 10, sigma_scale = { pelvis = 6.0 }
+//                                    # sample a frame again with these wider spreads when its
+//                                    # error exceeds error_ratio times the median of the last
+//                                    # `frames` frames'; the lower error of the two passes wins
 //   [weights] function = "power", beta = 8 | function = "ab", a = 16, b = 8   (merge weights)
 //   [schedule.NAME]
 //     layers = 10                    # M
@@ -162,6 +166,18 @@ struct StrategyConfig {
 
     bool operator==(const Restart&) const = default;
   } restart;
+  // A second pass over a frame that went badly: when the estimate's error (after the polish and
+  // the restarts) exceeds error_ratio times the median of the last `frames` frames' errors, the
+  // frame is sampled again from the same particle set with the motion model's sigma multiplied
+  // by sigma_scale (by name, as [motion] sigma_scale), polished and restarted in the same way,
+  // and the pass with the lower error wins. error_ratio = 0: never.
+  struct Retry {
+    double error_ratio = 0;
+    int frames = 10;
+    std::map<std::string, double> sigma_scale;
+
+    bool operator==(const Retry&) const = default;
+  } retry;
   WeightFunction merge_weights;  // re-weighting after a branch merge
   int budget = 0;                // evaluations per frame; 0: as configured
   std::map<std::string, Schedule> schedules;

@@ -46,6 +46,7 @@ void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.refine_directions, b.refine_directions);
   EXPECT_EQ(a.refine_direction_step, b.refine_direction_step);
   EXPECT_EQ(a.restart, b.restart);
+  EXPECT_EQ(a.retry, b.retry);
   EXPECT_EQ(a.merge_weights, b.merge_weights);
   EXPECT_EQ(a.budget, b.budget);
   EXPECT_EQ(a.schedules, b.schedules);
@@ -106,8 +107,9 @@ TEST(Strategy, MotionTablesRoundTrip) {
   EXPECT_EQ(back.wide_fraction, 0.2);
   EXPECT_EQ(back.wide_sigma_scale, (std::map<std::string, double>{{"BEC.rn", 6.0}}));
   ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
-  // A schedule's own factors round-trip too.
+  // A schedule's own factors and a retry round-trip too.
   StrategyConfig wide = back;
+  wide.retry = {1.25, 7, {{"lower_torso", 2.0}, {"BEC.rn", 6.0}}};
   wide.schedules.begin()->second.sigma_scale = {{"lower_torso", 4.0}, {"BEC.rb", 2.5}};
   ExpectSame(wide, ParseStrategy(ToToml(wide), "wide", {}));
   const StrategyConfig table =
@@ -270,16 +272,21 @@ TEST(Strategy, SplitSumTrimsNamesAndKeepsEmptyOnes) {
 }
 
 TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
-  // bihs_turns is BIHS with the pelvis's rotational spreads widened: [motion] merges key by key
-  // (cap_deg and translation_cap_mm stay the base's), everything else is the base's.
+  // bihs_turns is BIHS with the pelvis's rotational spreads widened and no retries: [motion]
+  // and [retry] merge key by key (cap_deg, translation_cap_mm and the retry's frames and
+  // spreads stay the base's), everything else is the base's.
   StrategyConfig turns = BuiltinStrategy("bihs_turns");
   const StrategyConfig bihs = BuiltinStrategy("bihs");
   EXPECT_EQ(turns.strategy, "bihs_turns");
   EXPECT_EQ(turns.sigma_scale,
             (std::map<std::string, double>{{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}));
   EXPECT_EQ(turns.partitions_source, bihs.partitions_source);
+  EXPECT_EQ(bihs.retry.error_ratio, 1.0);
+  EXPECT_EQ(turns.retry.error_ratio, 0.0);
+  EXPECT_EQ(turns.retry.sigma_scale, bihs.retry.sigma_scale);
   turns.strategy = bihs.strategy;
   turns.sigma_scale = bihs.sigma_scale;
+  turns.retry.error_ratio = bihs.retry.error_ratio;
   ExpectSame(turns, bihs);
 
   // A user's file on a built-in base: the base's partitions stay built in; a file base's

@@ -24,8 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '2'};
-const char* kStatsHeader = "frame,evaluations,seconds,survival,best_error,layers,restarts";
+constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '3'};
+const char* kStatsHeader =
+    "frame,evaluations,seconds,survival,best_error,layers,restarts,estimate_error,retried";
 
 // Writes `bytes` to `path` through a temporary file and a rename, so a kill never leaves a
 // half-written file behind.
@@ -47,17 +48,20 @@ std::string ReadAll(const fs::path& path) {
   return ss.str();
 }
 
-// The particle set after the last finished frame and every estimate so far, bit for bit (the
-// motion file's degrees do not round-trip radians exactly, and a resumed run must equal an
-// uninterrupted one).
+// The particle set after the last finished frame and every estimate so far with its error, bit
+// for bit (the motion file's degrees do not round-trip radians exactly, and a resumed run must
+// equal an uninterrupted one).
 struct Checkpoint {
   int frame = -1;
   estimate::ParticleSet particles;
   std::vector<Eigen::VectorXd> poses;
+  std::vector<double> errors;  // FrameResult::estimate_error per frame
 };
 
 std::string EncodeCheckpoint(int frame, const estimate::ParticleSet& p,
-                             const std::vector<Eigen::VectorXd>& poses) {
+                             const std::vector<Eigen::VectorXd>& poses,
+                             const std::vector<double>& errors) {
+  UMBRA_CHECK(errors.size() == poses.size(), "one estimate error per estimate");
   std::string out(kCheckpointMagic, 8);
   auto put = [&](const void* data, size_t n) { out.append(static_cast<const char*>(data), n); };
   const int32_t header[4] = {frame, p.dim(), p.size(), static_cast<int32_t>(poses.size())};
@@ -69,6 +73,7 @@ std::string EncodeCheckpoint(int frame, const estimate::ParticleSet& p,
     UMBRA_CHECK(pose.size() == p.dim(), "estimate and particle dimensions differ");
     put(pose.data(), sizeof(double) * pose.size());
   }
+  put(errors.data(), sizeof(double) * errors.size());
   return out;
 }
 
@@ -77,12 +82,12 @@ Checkpoint DecodeCheckpoint(const fs::path& path) {
   Checkpoint c;
   int32_t header[4];
   if (bytes.size() < 8 + sizeof header || bytes.compare(0, 8, kCheckpointMagic, 8) != 0)
-    throw InputError(path.string(), "", "not an umbra checkpoint (version 2); cannot resume");
+    throw InputError(path.string(), "", "not an umbra checkpoint (version 3); cannot resume");
   std::memcpy(header, bytes.data() + 8, sizeof header);
   const int dim = header[1], n = header[2], frames = header[3];
-  const size_t need =
-      8 + sizeof header +
-      sizeof(double) * (static_cast<size_t>(dim) * n + 2 * n + static_cast<size_t>(dim) * frames);
+  const size_t need = 8 + sizeof header +
+                      sizeof(double) * (static_cast<size_t>(dim) * n + 2 * n +
+                                        static_cast<size_t>(dim + 1) * frames);
   if (dim <= 0 || n <= 0 || frames <= 0 || bytes.size() != need)
     throw InputError(path.string(), "", "truncated checkpoint; cannot resume");
   c.frame = header[0];
@@ -98,6 +103,8 @@ Checkpoint DecodeCheckpoint(const fs::path& path) {
     c.poses.emplace_back(dim);
     std::memcpy(c.poses.back().data(), p, sizeof(double) * dim);
   }
+  c.errors.resize(frames);
+  std::memcpy(c.errors.data(), p, sizeof(double) * frames);
   return c;
 }
 
@@ -225,6 +232,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   motion.first_frame = start;
   motion.shape = *subject.shape;
   int next = start;
+  std::vector<double> errors;  // FrameResult::estimate_error per finished frame
   TrackSummary summary;
   summary.out = out;
   if (options.resume && fs::exists(out / "checkpoint.bin")) {
@@ -248,7 +256,9 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     TruncateCsv(out / "joints.csv", c.frame);
     TruncateCsv(out / "stats.csv", c.frame);
     estimator->SetParticles(c.particles);
-    estimator->SetHistory(c.poses);  // the velocity prediction's last estimates
+    estimator->SetHistory(c.poses);        // the velocity prediction's last estimates
+    estimator->SetErrorHistory(c.errors);  // and [retry]'s last errors
+    errors = c.errors;
     next = c.frame + 1;
     summary.resumed_frames = finished;
   } else {
@@ -282,6 +292,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     evaluator.SetFrame(masks);
     const estimate::FrameResult r = estimator->Step(evaluator, frame, options.seed);
     motion.poses.push_back(r.estimate);
+    errors.push_back(r.estimate_error);
 
     state.Update(set.ToAngles(r.estimate));
     const auto points = state.JointPoints();
@@ -289,19 +300,20 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     for (size_t i = 0; i < points.size(); ++i) m.col(i) = points[i];
     joints.Write(frame, frame / capture.fps, m);
     char row[256];
-    std::snprintf(row, sizeof row, "%d,%lld,%.4f,%.4f,%.1f,%d,%d\n", frame,
+    std::snprintf(row, sizeof row, "%d,%lld,%.4f,%.4f,%.1f,%d,%d,%.1f,%d\n", frame,
                   static_cast<long long>(r.evaluations), r.seconds, r.survival_mean, r.best_error,
-                  r.layers, r.restarts);
+                  r.layers, r.restarts, r.estimate_error, r.retried ? 1 : 0);
     stats << row;
     stats.flush();
     io::WriteMotion(out / "motion.json.tmp", motion);
     fs::rename(out / "motion.json.tmp", out / "motion.json");
     WriteAtomically(out / "checkpoint.bin",
-                    EncodeCheckpoint(frame, estimator->particles(), motion.poses));
+                    EncodeCheckpoint(frame, estimator->particles(), motion.poses, errors));
 
     summary.seconds += r.seconds;
     summary.evaluations += r.evaluations;
     summary.restarts += r.restarts;
+    summary.retries += r.retried ? 1 : 0;
     if (progress) progress({frame, frame - start + 1, count, r});
   }
   summary.frames = count;

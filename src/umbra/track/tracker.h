@@ -52,6 +52,7 @@ struct TrackSummary {
   double seconds = 0;
   std::int64_t evaluations = 0;
   int restarts = 0;  // limbs whose global search replaced the estimate's (stats.csv restarts)
+  int retries = 0;   // frames sampled a second time ([retry]; stats.csv retried)
   std::filesystem::path out;
 };
 

@@ -67,21 +67,26 @@ TEST(Tracker, WritesEveryOutputAndFollowsTheTruth) {
   std::string header;
   std::getline(stats, header);
   EXPECT_THAT(header, ::testing::StartsWith("frame,evaluations,seconds,survival,best_error"));
-  EXPECT_THAT(header, ::testing::EndsWith(",restarts"));
-  // Per frame the evaluations and the limb restarts; their sums are the summary's.
+  EXPECT_THAT(header, ::testing::EndsWith(",restarts,estimate_error,retried"));
+  // Per frame the evaluations, the limb restarts and the retries; their sums are the summary's.
   std::int64_t evaluations = 0;
-  int restarts = 0, rows = 0;
+  int restarts = 0, retries = 0, rows = 0;
   for (std::string line; std::getline(stats, line); ++rows) {
     std::vector<std::string> cells;
     std::stringstream cells_in(line);
     for (std::string cell; std::getline(cells_in, cell, ',');) cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 7u) << line;
+    ASSERT_EQ(cells.size(), 9u) << line;
     evaluations += std::stoll(cells[1]);
     restarts += std::stoi(cells[6]);
+    // A pixel count (the polish ran, so it is known), never more than the sampling's best.
+    EXPECT_GE(std::stod(cells[7]), 0.0) << line;
+    EXPECT_LE(std::stod(cells[7]), std::stod(cells[4])) << line;
+    retries += std::stoi(cells[8]);
   }
   EXPECT_EQ(rows, 6);
   EXPECT_EQ(evaluations, s.evaluations);
   EXPECT_EQ(restarts, s.restarts);
+  EXPECT_EQ(retries, s.retries);
   // Even a small budget keeps a slow walk within a few centimetres of the truth.
   const auto e =
       eval::CompareJointTracks(io::ReadJointTrack(capture.Resolve(capture.groundtruth.joints)),
@@ -100,6 +105,17 @@ TEST(Tracker, ResultDoesNotDependOnThreadCount) {
   Track(capture, b, two);
   EXPECT_EQ(Slurp(a / "joints.csv"), Slurp(b / "joints.csv"));
   EXPECT_EQ(Slurp(a / "motion.json"), Slurp(b / "motion.json"));
+}
+
+// stats.csv without its wall-time column (the third), which no two runs share.
+std::string StatsWithoutSeconds(const fs::path& p) {
+  std::ifstream in(p);
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const size_t a = line.find(',', line.find(',') + 1), b = line.find(',', a + 1);
+    out += line.substr(0, a) + line.substr(b) + "\n";
+  }
+  return out;
 }
 
 // Runs `o` for four frames in one go and as two frames plus a resume; the outputs must be equal.
@@ -133,7 +149,7 @@ fs::path ExpectResumedRunEqualsUninterruptedRun(TrackOptions o, const std::strin
   EXPECT_EQ(Slurp(whole / "joints.csv"), Slurp(parts / "joints.csv"));
   EXPECT_EQ(Slurp(whole / "motion.json"), Slurp(parts / "motion.json"));
   EXPECT_EQ(Slurp(whole / "motion.bvh"), Slurp(parts / "motion.bvh"));
-  EXPECT_EQ(Slurp(whole / "stats.csv").substr(0, 10), Slurp(parts / "stats.csv").substr(0, 10));
+  EXPECT_EQ(StatsWithoutSeconds(whole / "stats.csv"), StatsWithoutSeconds(parts / "stats.csv"));
   return whole;
 }
 
@@ -157,6 +173,25 @@ TEST(Tracker, ResumeRestoresTheVelocityPrediction) {
   s.frames = 4;
   Track(io::ReadCapture(Recording()), still, s);
   EXPECT_NE(Slurp(still / "joints.csv"), Slurp(velocity / "joints.csv"));
+}
+
+TEST(Tracker, ResumeRestoresTheRetriesErrors) {
+  // Whether frame 2 or 3 is sampled again depends on the errors of the frames before it: the
+  // resume takes them from the checkpoint.
+  estimate::StrategyConfig c = estimate::BuiltinStrategy("bihs");
+  c.retry = {1.0, 10, {{"lower_torso", 3.0}}};
+  const fs::path file = testing::ScratchDir("tracker_retry_strategy") / "bihs_retry.toml";
+  std::ofstream(file) << estimate::ToToml(c);
+  TrackOptions o = Small();
+  o.strategy = file.string();
+  const fs::path whole = ExpectResumedRunEqualsUninterruptedRun(o, "tracker_retry");
+  // At least one of the resumed frames was retried (retried is the last column).
+  std::ifstream stats(whole / "stats.csv");
+  int retried_after_resume = 0;
+  int row = -1;
+  for (std::string line; std::getline(stats, line); ++row)
+    if (row >= 2) retried_after_resume += line.back() == '1';
+  EXPECT_GT(retried_after_resume, 0);
 }
 
 TEST(TrackerBadArg, UnknownCameraAndBadRange) {
