@@ -831,16 +831,23 @@ TEST(Estimators, RefineStartsKeepTheLowestError) {
   EXPECT_GT(rb.evaluations, ra.evaluations);
 }
 
+// `pose` with the pelvis turned about the up axis by this many motion-model sigmas.
+Eigen::VectorXd TurnedAboutTheUpAxis(const body::ParameterSet& set, const Eigen::VectorXd& pose,
+                                     double sigmas) {
+  const int rt = set.Find("BEC.rt");
+  Eigen::VectorXd turned = pose;
+  turned[rt] += sigmas * set.InterFrameSigma(25.0)[rt];
+  return turned;
+}
+
 TEST(Estimators, ARetryKeepsTheLowerErrorOfItsTwoPasses) {
   // The truth turns 10 motion-model sigmas about the up axis between two frames (the dance's
   // pirouettes turn up to 16 times Table 3.4's limit): the first pass, with the table's spreads,
   // lags behind; the retry, with six times the pelvis's rotational spreads, catches up.
   using namespace body;
   const ParameterSet& set = ParameterSet::Tracking();
-  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
   const Eigen::VectorXd still = TruePose(set, 31);
-  Eigen::VectorXd turned = still;
-  turned[set.Find("BEC.rt")] += 10 * sigma[set.Find("BEC.rt")];
+  const Eigen::VectorXd turned = TurnedAboutTheUpAxis(set, still, 10.0);
   StrategyConfig plain = BuiltinStrategy("apf_csd");
   StrategyConfig retry = plain;
   retry.retry = {1.5, 10, {{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}};
@@ -885,10 +892,8 @@ TEST(Estimators, ARetryKeepsTheLowerErrorOfItsTwoPasses) {
 TEST(Estimators, RetriesNeedTheErrorsOfTheLastFramesOnResume) {
   using namespace body;
   const ParameterSet& set = ParameterSet::Tracking();
-  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
   const Eigen::VectorXd still = TruePose(set, 32);
-  Eigen::VectorXd turned = still;
-  turned[set.Find("BEC.rt")] -= 10 * sigma[set.Find("BEC.rt")];
+  const Eigen::VectorXd turned = TurnedAboutTheUpAxis(set, still, -10.0);
   StrategyConfig c = BuiltinStrategy("apf_csd");
   c.retry = {1.5, 2, {{"BEC.rt", 6.0}}};
   EstimatorOptions o;
