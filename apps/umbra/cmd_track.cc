@@ -36,8 +36,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
       ->check(NonNegative());
   cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
-  cmd->add_option("--budget", args->options.budget,
-                  "Particle evaluations per frame (scales the strategy's particle counts)")
+  cmd->add_option(
+         "--budget", args->options.budget,
+         "Particle evaluations per frame (scales the strategy's particle counts; a retried "
+         "frame costs about twice that)")
       ->check(NonNegative());
   cmd->add_flag("--refine,!--no-refine", args->options.refine,
                 "Run the strategy's additions to the thesis (default on): the compass-search "
