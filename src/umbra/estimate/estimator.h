@@ -47,7 +47,7 @@ struct FrameResult {
   std::int64_t evaluations = 0;
   double survival_mean = 0;  // mean of D/N over all layers (Eq. 4.28)
   double survival_last = 0;  // D/N of the final set
-  int layers = 0;            // layers run (all stages, sequences and steps)
+  int layers = 0;            // layers run (all stages, sequences, steps and [retry] passes)
   // The estimate's error with the full model after the polish and the restarts; -1 when the
   // strategy has neither (nor [retry]), which would be the only reason to compute it.
   double estimate_error = -1;
@@ -55,7 +55,7 @@ struct FrameResult {
   bool retried = false;    // the frame was sampled a second time ([retry])
   bool retry_won = false;  // ... and the second pass gave the lower error
   double seconds = 0;      // wall time of Step()
-  std::vector<LayerStats> layer_stats;
+  std::vector<LayerStats> layer_stats;  // in the order they ran (a retry's second pass last)
 };
 
 // Overrides applied to a StrategyConfig before it is compiled (for comparisons at equal
