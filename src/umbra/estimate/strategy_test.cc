@@ -17,8 +17,9 @@ namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::IsSupersetOf;
 
-const std::vector<std::string> kShipped = {"apf", "apf_csd",       "apf_vsd",    "bihs", "ihs",
-                                           "ps",  "bihs_adaptive", "bihs_turns", "sir"};
+const std::vector<std::string> kShipped = {
+    "apf", "apf_csd",       "apf_vsd",    "bihs",          "ihs",
+    "ps",  "bihs_adaptive", "bihs_turns", "bihs_everyday", "sir"};
 
 fs::path ScheduleDir() { return testing::SourceDir() / "data" / "schedules"; }
 
@@ -282,6 +283,13 @@ TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
             (std::map<std::string, double>{{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}));
   EXPECT_EQ(turns.partitions_source, bihs.partitions_source);
   EXPECT_EQ(bihs.retry.error_ratio, 1.0);
+  EXPECT_EQ(bihs.retry.frames, 40);
+  // bihs_everyday is BIHS with three times the restart samples, everything else the base's.
+  StrategyConfig everyday = BuiltinStrategy("bihs_everyday");
+  EXPECT_EQ(everyday.restart.samples, 3 * bihs.restart.samples);
+  everyday.strategy = bihs.strategy;
+  everyday.restart.samples = bihs.restart.samples;
+  ExpectSame(everyday, bihs);
   EXPECT_EQ(turns.retry.error_ratio, 0.0);
   EXPECT_EQ(turns.retry.sigma_scale, bihs.retry.sigma_scale);
   turns.strategy = bihs.strategy;
