@@ -6,16 +6,15 @@
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "umbra/body/kinematics.h"
-#include "umbra/image/background_model.h"
 #include "umbra/image/mask.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/io/retarget.h"
 #include "umbra/observe/silhouette_error.h"
+#include "umbra/track/foreground.h"
 #include "umbra/util/error.h"
 
 namespace umbra::track {
@@ -137,16 +136,6 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   return j;
 }
 
-image::Mask ToMask(const cv::Mat& image, const std::string& source) {
-  cv::Mat gray = image;
-  if (image.channels() == 3) cv::cvtColor(image, gray, cv::COLOR_BGR2GRAY);
-  if (image.channels() == 4) cv::cvtColor(image, gray, cv::COLOR_BGRA2GRAY);
-  if (gray.depth() != CV_8U) gray.convertTo(gray, CV_8U);
-  cv::Mat binary;
-  cv::threshold(gray, binary, 127, 255, cv::THRESH_BINARY);
-  return image::Mask::FromMat(binary, source);
-}
-
 }  // namespace
 
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
@@ -155,21 +144,6 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   io::ValidateOptions validate;
   validate.cameras = options.cameras;
   io::ValidateCapture(capture, validate);
-  // The foreground source: binary images, silhouettes, or a background model per camera.
-  io::CaptureStream stream;
-  bool segment = false;
-  if (capture.realism == "clean") {
-    stream = io::CaptureStream::kImages;  // the camera images are the silhouettes
-  } else if (capture.realism == "real" && !capture.cameras.empty() &&
-             !capture.cameras[0].silhouettes.empty()) {
-    stream = io::CaptureStream::kSilhouettes;  // a real recording segmented elsewhere
-  } else if (capture.realism == "realistic" || capture.realism == "real") {
-    stream = io::CaptureStream::kImages;  // colour images: background segmentation
-    segment = true;
-  } else {
-    throw InputError(capture.Resolve("capture.toml").string(), "key realism",
-                     "'" + capture.realism + "' is unknown; expected clean, realistic or real");
-  }
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
   if (capture.subjects.empty() || !capture.subjects[0].shape)
     throw InputError(capture.Resolve("capture.toml").string(), "key subjects",
@@ -190,24 +164,9 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   std::vector<int> camera_index;
   for (const auto& n : names) camera_index.push_back(capture.FindCamera(n));
   const camera::Rig rig = capture.rig.Subset(names, "--cameras");
-  std::vector<image::BackgroundModel> backgrounds;
-  if (segment) {
-    for (int c : camera_index) {
-      const io::CaptureCamera& cam = capture.cameras[c];
-      if (cam.background.empty() || cam.background_frames <= 0)
-        throw InputError(capture.Resolve("capture.toml").string(), "camera " + cam.name,
-                         "'" + capture.realism +
-                             "' colour capture without a background clip: expected background "
-                             "and background_frames (the empty scene) or silhouettes");
-    }
-    auto clips = io::OpenFrameSource(capture, io::CaptureStream::kBackground);
-    for (int c : camera_index) {
-      const io::CaptureCamera& cam = capture.cameras[c];
-      std::vector<cv::Mat> clip;
-      for (int f = 0; f < cam.background_frames; ++f) clip.push_back(clips->Read(f, c));
-      backgrounds.emplace_back().Train(clip, capture.Resolve(cam.background).string());
-    }
-  }
+  // The foreground: binary images, silhouettes, or a background model per camera (trained
+  // here, before any tracking).
+  ForegroundSource foreground(capture, camera_index);
 
   const int start = options.start < 0 ? capture.first_frame : options.start;
   const int end_of_capture = capture.first_frame + capture.frame_count;
@@ -276,20 +235,11 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
                                                     options.threads);
   const body::BodyModel model(motion.shape);
   observe::SilhouetteError evaluator(model, set, rig, options.detail_px);
-  auto source = io::OpenFrameSource(capture, stream);
   io::JointTrackWriter joints(out / "joints.csv", io::UmbraJointNames(), /*append=*/true);
   std::ofstream stats(out / "stats.csv", std::ios::app);
   body::PoseState state(model);
   for (int frame = next; frame < start + count; ++frame) {
-    std::vector<image::Mask> masks;
-    for (size_t c = 0; c < camera_index.size(); ++c) {
-      const std::string where =
-          capture.cameras[camera_index[c]].name + " frame " + std::to_string(frame);
-      const cv::Mat image = source->Read(frame, camera_index[c]);
-      masks.push_back(segment ? backgrounds[c].Segment(image, nullptr, where)
-                              : ToMask(image, where));
-    }
-    evaluator.SetFrame(masks);
+    evaluator.SetFrame(foreground.Read(frame));
     const estimate::FrameResult r = estimator->Step(evaluator, frame, options.seed);
     motion.poses.push_back(r.estimate);
     errors.push_back(r.estimate_error);
