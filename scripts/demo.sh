@@ -38,7 +38,7 @@ end_section
 echo "== Joint errors against the truth"
 section "Joint errors (umbra eval, HumanEva joint set)"
 "$umbra" eval --truth "$out/capture/groundtruth/joints.csv" \
-  --estimate "$out/track/joints.csv" --out "$out/eval" | tee -a "$report"
+  --estimate "$out/track/joints.csv" --capture "$out/capture" --out "$out/eval" | tee -a "$report"
 end_section
 {
   echo

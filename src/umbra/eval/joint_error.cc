@@ -75,11 +75,21 @@ ErrorSummary CompareJointTracks(const io::JointTrack& truth, const io::JointTrac
 void WriteErrorCsv(const std::filesystem::path& path, const ErrorSummary& summary) {
   std::ofstream out(path);
   if (!out) throw InputError(path.string(), "", "cannot open for writing");
-  out << "frame,time_s,mean_mm,max_mm,worst_joint\n";
+  const bool fits = std::any_of(summary.frames.begin(), summary.frames.end(),
+                                [](const FrameError& f) { return !std::isnan(f.estimate_px); });
+  out << "frame,time_s,mean_mm,max_mm,worst_joint" << (fits ? ",estimate_px,truth_px" : "") << "\n";
   char buf[128];
   for (const auto& f : summary.frames) {
     std::snprintf(buf, sizeof buf, "%d,%.6f,%.2f,%.2f,", f.frame, f.time, f.mean_mm, f.max_mm);
-    out << buf << f.worst_joint << '\n';
+    out << buf << f.worst_joint;
+    if (fits) {
+      // An empty field for a frame without a fit.
+      for (double v : {f.estimate_px, f.truth_px}) {
+        out << ',';
+        if (!std::isnan(v)) out << static_cast<long long>(std::llround(v));
+      }
+    }
+    out << '\n';
   }
 }
 

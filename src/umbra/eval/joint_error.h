@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct FrameError {
   double mean_mm;
   double max_mm;
   std::string worst_joint;
+  // Shape errors of the estimated and the true pose (silhouette_fit.h); NaN when not computed.
+  double estimate_px = std::numeric_limits<double>::quiet_NaN();
+  double truth_px = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ErrorSummary {
@@ -42,7 +46,8 @@ ErrorSummary CompareJointTracks(const io::JointTrack& truth, const io::JointTrac
                                 const std::string& truth_name = "truth",
                                 const std::string& estimate_name = "estimate");
 
-// Writes `frame,time_s,mean_mm,max_mm,worst_joint`.
+// Writes `frame,time_s,mean_mm,max_mm,worst_joint`, and `estimate_px,truth_px` when a frame has
+// them.
 void WriteErrorCsv(const std::filesystem::path& path, const ErrorSummary& summary);
 // Plots mean and maximum error over time into a PNG.
 void WriteErrorPlot(const std::filesystem::path& path, const ErrorSummary& summary,
