@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "umbra/eval/silhouette_fit.h"
-#include "umbra/sim/studio.h"
+#include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
@@ -16,16 +16,7 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path& RecordingDir() {
-  static const fs::path dir = [] {
-    const auto d = testing::ScratchDir("silhouette_fit_badarg_capture");
-    sim::StudioOptions o;
-    o.motion = "builtin:walk-circle";
-    o.frames = 2;
-    o.realism = "clean";
-    o.background_frames = 0;
-    sim::Simulate(o, d);
-    return d;
-  }();
+  static const fs::path dir = testing::CleanWalkRecording("silhouette_fit_badarg_capture", 2, 1);
   return dir;
 }
 

@@ -8,7 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-#include "umbra/sim/studio.h"
+#include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
 #include "umbra/track/foreground.h"
 
@@ -19,18 +19,8 @@ namespace fs = std::filesystem;
 
 // A short clean recording of a builtin walk, made once for all tests.
 const io::Capture& Recording() {
-  static const io::Capture capture = [] {
-    const fs::path d = testing::ScratchDir("silhouette_fit_capture");
-    sim::StudioOptions o;
-    o.motion = "builtin:walk-circle";
-    o.rig = "thesis-low3";
-    o.frames = 4;
-    o.seed = 5;
-    o.realism = "clean";
-    o.background_frames = 0;
-    sim::Simulate(o, d);
-    return io::ReadCapture(d);
-  }();
+  static const io::Capture capture =
+      io::ReadCapture(testing::CleanWalkRecording("silhouette_fit_capture", 4, 5));
   return capture;
 }
 

@@ -12,7 +12,7 @@
 #include "umbra/eval/joint_error.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
-#include "umbra/sim/studio.h"
+#include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
@@ -23,18 +23,7 @@ namespace fs = std::filesystem;
 
 // A short clean recording of a builtin walk, made once for all tests.
 const fs::path& Recording() {
-  static const fs::path dir = [] {
-    const fs::path d = testing::ScratchDir("tracker_capture");
-    sim::StudioOptions o;
-    o.motion = "builtin:walk-circle";
-    o.rig = "thesis-low3";
-    o.frames = 6;
-    o.seed = 3;
-    o.realism = "clean";
-    o.background_frames = 0;
-    sim::Simulate(o, d);
-    return d;
-  }();
+  static const fs::path dir = testing::CleanWalkRecording("tracker_capture", 6, 3);
   return dir;
 }
 

@@ -1,0 +1,14 @@
+// Short clean simulated recordings for tests that need a capture folder.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace umbra::testing {
+
+// Simulates `frames` frames of the builtin walk-circle on the thesis-low3 rig (clean
+// silhouettes, no background clip) into ScratchDir(name) and returns that folder.
+std::filesystem::path CleanWalkRecording(const std::string& name, int frames, std::uint64_t seed);
+
+}  // namespace umbra::testing
