@@ -50,7 +50,7 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
     const auto estimate = io::ReadJointTrack(args->estimate);
     const auto joints = args->joints.empty() ? eval::EvaluationJoints() : args->joints;
     auto s = eval::CompareJointTracks(truth, estimate, joints, args->truth, args->estimate);
-    std::optional<eval::FailureCounts> failures;
+    std::optional<eval::FitSummary> fit;
     if (!args->capture.empty()) {
       const std::filesystem::path estimate_motion =
           args->estimate_motion.empty()
@@ -58,7 +58,7 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
               : std::filesystem::path(args->estimate_motion);
       const auto fits = eval::FitAgainstCapture(args->capture, estimate_motion, args->cameras);
       eval::AttachSilhouetteFit(fits, s);
-      failures = eval::CountFailures(s, kFailureMm);
+      fit = eval::SummarizeFit(s, kFailureMm);
     }
     std::filesystem::path out = args->out.empty()
                                     ? std::filesystem::path(args->estimate).parent_path()
@@ -80,9 +80,11 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
       j["joint_mean_mm"] = s.joint_mean_mm;
       j["csv"] = (out / "errors.csv").string();
       j["plot"] = (out / "errors.png").string();
-      if (failures) {
-        j["frames_above_80mm"] = failures->frames;
-        j["search_failures"] = failures->search_failures;
+      if (fit) {
+        j["estimate_px_mean"] = fit->estimate_px_mean;
+        j["truth_px_mean"] = fit->truth_px_mean;
+        j["frames_above_80mm"] = fit->frames_above;
+        j["search_failures"] = fit->search_failures;
       }
       PrintJson(j);
     } else if (!global.quiet) {
@@ -91,12 +93,18 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
           s.frames.size(), s.mean_mm, s.median_mm, s.worst_frame, s.max_mm);
       for (size_t j = 0; j < s.joints.size(); ++j)
         std::printf("  %-4s %6.1f mm\n", s.joints[j].c_str(), s.joint_mean_mm[j]);
-      if (failures)
-        std::printf(
-            "frames above %.0f mm: %d, of which the truth fits the silhouettes better than the "
-            "estimate in %d (search failures) and no better in %d (ambiguities)\n",
-            kFailureMm, failures->frames, failures->search_failures,
-            failures->frames - failures->search_failures);
+      if (fit) {
+        std::printf("silhouette error per frame (Eq. 4.26): estimate %.0f px, truth %.0f px\n",
+                    fit->estimate_px_mean, fit->truth_px_mean);
+        if (fit->frames_above == 0)
+          std::printf("no frame above %.0f mm\n", kFailureMm);
+        else
+          std::printf(
+              "frames above %.0f mm: %d, of which the truth fits the silhouettes better than the "
+              "estimate in %d (search failures) and no better in %d (ambiguities)\n",
+              kFailureMm, fit->frames_above, fit->search_failures,
+              fit->frames_above - fit->search_failures);
+      }
       std::printf("wrote %s and %s\n", (out / "errors.csv").c_str(), (out / "errors.png").c_str());
     }
     return 0;

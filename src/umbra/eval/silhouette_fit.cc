@@ -90,12 +90,20 @@ void AttachSilhouetteFit(const std::vector<FrameFit>& fits, ErrorSummary& summar
   }
 }
 
-FailureCounts CountFailures(const ErrorSummary& summary, double max_mm) {
-  FailureCounts c;
+FitSummary SummarizeFit(const ErrorSummary& summary, double max_mm) {
+  FitSummary c;
   for (const FrameError& e : summary.frames) {
-    if (!(e.max_mm > max_mm) || std::isnan(e.estimate_px) || std::isnan(e.truth_px)) continue;
-    ++c.frames;
+    if (std::isnan(e.estimate_px) || std::isnan(e.truth_px)) continue;
+    ++c.fitted_frames;
+    c.estimate_px_mean += e.estimate_px;
+    c.truth_px_mean += e.truth_px;
+    if (!(e.max_mm > max_mm)) continue;
+    ++c.frames_above;
     c.search_failures += e.truth_px < e.estimate_px;
+  }
+  if (c.fitted_frames > 0) {
+    c.estimate_px_mean /= c.fitted_frames;
+    c.truth_px_mean /= c.fitted_frames;
   }
   return c;
 }

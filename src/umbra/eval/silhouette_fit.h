@@ -45,12 +45,17 @@ std::vector<FrameFit> FitAgainstCapture(const std::filesystem::path& capture_pat
 // truth_px); frames without a fit keep NaN.
 void AttachSilhouetteFit(const std::vector<FrameFit>& fits, ErrorSummary& summary);
 
-// Of the frames whose maximum joint error exceeds `max_mm`: how many, and how many of those the
-// truth fits better than the estimate (search failures). Frames without a fit are not counted.
-struct FailureCounts {
-  int frames = 0;
+// The fits of a summary: the mean shape errors over the frames that have one, and of the frames
+// whose maximum joint error exceeds `max_mm`, how many there are and how many of those the truth
+// fits better than the estimate (search failures; a tie is none). Frames without a fit are not
+// counted.
+struct FitSummary {
+  int fitted_frames = 0;
+  double estimate_px_mean = 0;
+  double truth_px_mean = 0;
+  int frames_above = 0;
   int search_failures = 0;
 };
-FailureCounts CountFailures(const ErrorSummary& summary, double max_mm);
+FitSummary SummarizeFit(const ErrorSummary& summary, double max_mm);
 
 }  // namespace umbra::eval

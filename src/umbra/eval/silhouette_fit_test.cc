@@ -105,9 +105,12 @@ TEST(SilhouetteFit, CountsSearchFailuresAmongTheBadFrames) {
   EXPECT_TRUE(std::isnan(s.frames[4].estimate_px));
   // Above 80 mm: frames 1-4; frame 4 has no fit. The truth fits better only in frame 1 (a tie
   // is no search failure).
-  const FailureCounts c = CountFailures(s, 80);
-  EXPECT_EQ(c.frames, 3);
+  const FitSummary c = SummarizeFit(s, 80);
+  EXPECT_EQ(c.frames_above, 3);
   EXPECT_EQ(c.search_failures, 1);
+  EXPECT_EQ(c.fitted_frames, 4);
+  EXPECT_DOUBLE_EQ(c.estimate_px_mean, (100 + 300 + 200 + 90) / 4.0);
+  EXPECT_DOUBLE_EQ(c.truth_px_mean, (50 + 60 + 250 + 90) / 4.0);
 
   // errors.csv: the two columns, empty for the frame without a fit.
   const fs::path csv = testing::ScratchDir("silhouette_fit_csv") / "errors.csv";
