@@ -1,5 +1,6 @@
 #include "umbra/eval/silhouette_fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 
