@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -50,20 +51,26 @@ void ConvexHull(std::vector<Eigen::Vector2f>& p, std::vector<Eigen::Vector2f>* h
 
 namespace {
 
+// Rows per block of ConvexRowBounds: one AVX2 register of floats (two SSE ones).
+constexpr int kRowBlock = 8;
+
 // The pixel-centre bounds [lo, hi] of a convex polygon on the rows y0 .. y0 + rows - 1: the
 // polygon is the intersection of its edges' half-planes, so on each row lo is the largest x of
 // the edges facing left and hi the smallest of those facing right. Every edge is evaluated on
 // every row: no per-edge row ranges, so no branches that depend on the data (a piece's hull has
 // only about a dozen edges and rows at tracking resolutions, and mispredicted branches cost more
-// than the extra arithmetic; the row loop vectorises).
+// than the extra arithmetic). Rows go in whole blocks of kRowBlock held in registers across the
+// edges (a loop over `rows` left a scalar remainder of up to 7 rows per edge, most of the work
+// for a 15-row piece), so lo and hi must have room for `rows` rounded up to a whole block.
+// `edges` has room for 4 n floats.
 __attribute__((target_clones("avx2", "default"))) void ConvexRowBounds(const Point2* h, int n,
                                                                        float orientation, int y0,
                                                                        int rows, float* lo,
-                                                                       float* hi) {
-  for (int r = 0; r < rows; ++r) {
-    lo[r] = -1.0f;
-    hi[r] = 1e30f;
-  }
+                                                                       float* hi, float* edges) {
+  // Each edge as x = x0 + r * slope on row y0 + r, by the side it bounds.
+  float *left_x0 = edges, *left_slope = edges + n, *right_x0 = edges + 2 * n,
+        *right_slope = edges + 3 * n;
+  int num_left = 0, num_right = 0;
   for (int i = 0; i < n; ++i) {
     const Point2 a = h[i], b = h[i + 1 == n ? 0 : i + 1];
     // Inside is left of a -> b for positive orientation: ex (y - ay) - ey (x - ax) >= 0.
@@ -73,10 +80,29 @@ __attribute__((target_clones("avx2", "default"))) void ConvexRowBounds(const Poi
     const float slope = ex / ey;
     const float x0 = a.x + (static_cast<float>(y0) - a.y) * slope;
     if (ey > 0) {  // x <= ax + (y - ay) ex / ey
-      for (int r = 0; r < rows; ++r) hi[r] = std::min(hi[r], x0 + static_cast<float>(r) * slope);
+      right_x0[num_right] = x0;
+      right_slope[num_right++] = slope;
     } else {
-      for (int r = 0; r < rows; ++r) lo[r] = std::max(lo[r], x0 + static_cast<float>(r) * slope);
+      left_x0[num_left] = x0;
+      left_slope[num_left++] = slope;
     }
+  }
+  // GCC vector extensions: the compiler does not vectorise the same loop over an array of 8.
+  typedef float Block __attribute__((vector_size(kRowBlock * sizeof(float))));
+  Block row;
+  for (int k = 0; k < kRowBlock; ++k) row[k] = static_cast<float>(k);
+  for (int r0 = 0; r0 < rows; r0 += kRowBlock, row += static_cast<float>(kRowBlock)) {
+    Block l = Block{} - 1.0f, u = Block{} + 1e30f;
+    for (int e = 0; e < num_left; ++e) {
+      const Block x = left_x0[e] + row * left_slope[e];
+      l = l < x ? x : l;
+    }
+    for (int e = 0; e < num_right; ++e) {
+      const Block x = right_x0[e] + row * right_slope[e];
+      u = x < u ? x : u;
+    }
+    std::memcpy(lo + r0, &l, sizeof(l));
+    std::memcpy(hi + r0, &u, sizeof(u));
   }
 }
 
@@ -97,10 +123,12 @@ void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
   const int y1 = std::min(out->height() - 1, FastFloor(ymax));
   if (y0 > y1 || area == 0) return;
   const int rows = y1 - y0 + 1;
-  if (static_cast<int>(crossings.size()) < 2 * rows) crossings.resize(2 * rows);
+  const int padded = (rows + kRowBlock - 1) / kRowBlock * kRowBlock;  // whole blocks
+  const size_t needed = 2 * static_cast<size_t>(padded) + 4 * static_cast<size_t>(n);
+  if (crossings.size() < needed) crossings.resize(needed);
   ConvexRowBounds(hull, n, area > 0 ? 1.0f : -1.0f, y0, rows, crossings.data(),
-                  crossings.data() + rows);
-  out->AddRowBounds(y0, rows, crossings.data(), crossings.data() + rows);
+                  crossings.data() + padded, crossings.data() + 2 * padded);
+  out->AddRowBounds(y0, rows, crossings.data(), crossings.data() + padded);
 }
 
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
@@ -389,8 +417,52 @@ bool BridgedHull(const ProjectedRunInfo& ia, const ProjectedRunInfo& ib, std::ve
 
 }  // namespace
 
+namespace {
+
+// The hull of a convex polygon R and a point q (a cap vertex and its end ring: half of all the
+// hulls drawn), counter-clockwise, by one pass of cross products instead of walking for bridges:
+// q lies outside a contiguous run of R's edges (those it sees), and the hull is R's vertices
+// from the end of that run round to its start, then q. False when the run is not contiguous or
+// takes in every edge (rounding in a ring seen edge-on); BridgedHull decides then.
+bool PointHull(const ProjectedRunInfo& r, Point2 q, std::vector<Point2>& h) {
+  const int n = r.n;
+  std::array<bool, kMaxRing> sees;
+  int num_seen = 0;
+  for (int i = 0; i < n; ++i) {
+    const Point2 a = r.p[i], b = r.p[i + 1 == n ? 0 : i + 1];
+    const float cross = (b.x - a.x) * (q.y - a.y) - (b.y - a.y) * (q.x - a.x);
+    sees[i] = r.ccw ? cross < 0 : cross > 0;
+    num_seen += sees[i];
+  }
+  if (num_seen == 0) {  // q inside (or on) R
+    CopyCounterClockwise({r.p, r.n, r.ccw}, h);
+    return true;
+  }
+  if (num_seen == n) return false;
+  // The run of seen edges, in the ring's own order: from edge `first` to edge `last`.
+  int first = -1, last = -1, starts = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!sees[i]) continue;
+    if (!sees[i == 0 ? n - 1 : i - 1]) first = i, ++starts;
+    if (!sees[i + 1 == n ? 0 : i + 1]) last = i;
+  }
+  if (starts != 1) return false;
+  h.clear();
+  for (int i = last + 1 == n ? 0 : last + 1;; i = i + 1 == n ? 0 : i + 1) {
+    h.push_back(r.p[i]);
+    if (i == first) break;
+  }
+  h.push_back(q);
+  if (!r.ccw) std::reverse(h.begin(), h.end());
+  return true;
+}
+
+}  // namespace
+
 void ConvexPairHull(const ProjectedRunInfo& a, const ProjectedRunInfo& b, std::vector<Point2>& h,
                     RenderScratch& scratch) {
+  if (a.n == 1 && b.n >= 3 && PointHull(b, a.p[0], h)) return;
+  if (b.n == 1 && a.n >= 3 && PointHull(a, b.p[0], h)) return;
   if (BridgedHull(a, b, h)) return;
   scratch.points.clear();
   for (const ProjectedRunInfo* r : {&a, &b})

@@ -46,7 +46,7 @@ struct RenderScratch {
   std::vector<ProjectedRunInfo> runs;         // the runs of the part being drawn
   std::vector<Point2> poly;                   // the hull of the current piece
   std::array<std::vector<Point2>, 2> capped;  // its end rings' hulls with their caps
-  std::vector<float> crossings;               // its edge crossings per row
+  std::vector<float> crossings;               // its edges and their crossings per row
   std::vector<Eigen::Vector2f> points, hull;  // general hull (one run inside the other)
 };
 
@@ -136,7 +136,7 @@ class SilhouetteRenderer {
 // centres (integer coordinates, OpenCV's convention) lie inside. Exposed for tests.
 void FillConvexPolygon(const std::vector<Eigen::Vector2f>& hull, RenderScratch& scratch,
                        image::RowSpans* out);
-// The same for Point2 vertices, with the caller's buffer for the per-row edge crossings.
+// The same for Point2 vertices, with the caller's buffer for the edges and their crossings.
 void FillConvexPolygon(const Point2* hull, int n, std::vector<float>& crossings,
                        image::RowSpans* out);
 
