@@ -25,8 +25,19 @@ TEST(FillConvexPolygon, MatchesPixelCentreTest) {
   std::uniform_real_distribution<float> u(-10, 90);
   RenderScratch scratch;
   for (int trial = 0; trial < 200; ++trial) {
+    // Mostly a dozen random points; every tenth polygon a 200-gon (more edges than any piece's
+    // hull, and rows in several blocks of the row-bound loop).
     std::vector<Eigen::Vector2f> points;
-    for (int i = 0; i < 12; ++i) points.emplace_back(u(rng), u(rng));
+    if (trial % 10 == 0) {
+      const float cx = u(rng), cy = u(rng), rx = 5 + std::abs(u(rng)) / 2,
+                  ry = 5 + std::abs(u(rng)) / 2;
+      for (int i = 0; i < 200; ++i) {
+        const float a = 6.2831853f * static_cast<float>(i) / 200;
+        points.emplace_back(cx + rx * std::cos(a), cy + ry * std::sin(a));
+      }
+    } else {
+      for (int i = 0; i < 12; ++i) points.emplace_back(u(rng), u(rng));
+    }
     std::vector<Eigen::Vector2f> hull;
     ConvexHull(points, &hull);
     image::RowSpans spans(80, 70);
@@ -104,12 +115,6 @@ TEST(ConvexPairHull, EqualsTheHullOfAllPoints) {
     for (const auto& p : reference) ref.push_back({p.x(), p.y()});
     // Same area up to float rounding of the vertices (relative 1e-5 of the extent squared).
     EXPECT_NEAR(SignedArea(hull), SignedArea(ref), 1e-5 * 100 * 100) << "trial " << trial;
-    if (trial == 12) {
-      for (const std::vector<Point2>* r : {&a, &b, const_cast<const std::vector<Point2>*>(&hull)}) {
-        for (const auto& p : *r) printf("(%.3f,%.3f) ", p.x, p.y);
-        printf("\n");
-      }
-    }
     // Counter-clockwise and convex: every turn is to the left (collinear allowed).
     for (size_t i = 0; i < hull.size() && hull.size() >= 3; ++i) {
       const Point2 &p = hull[i], &q = hull[(i + 1) % hull.size()], &r = hull[(i + 2) % hull.size()];
