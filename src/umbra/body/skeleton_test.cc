@@ -47,7 +47,9 @@ LengthTerm ParseTerm(const std::string& s) {
 void ExpectTermEq(const LengthTerm& code, const std::string& csv, const std::string& what) {
   const LengthTerm t = ParseTerm(csv);
   EXPECT_EQ(code.index, t.index) << what;
-  if (t.index != 0) EXPECT_DOUBLE_EQ(code.coef, t.coef) << what;
+  if (t.index != 0) {
+    EXPECT_DOUBLE_EQ(code.coef, t.coef) << what;
+  }
 }
 
 TEST(Skeleton, PartsMatchKinematicsCsv) {
@@ -114,8 +116,9 @@ TEST(Skeleton, PermutationsAreOrthogonal) {
     EXPECT_DOUBLE_EQ(m.determinant(), p == Permutation::kPxzy ? -1.0 : 1.0);
   }
   for (int i = 0; i < kNumParts; ++i) {
-    if (Part(i).p1 == Permutation::kPxzy || Part(i).p2 == Permutation::kPxzy)
+    if (Part(i).p1 == Permutation::kPxzy || Part(i).p2 == Permutation::kPxzy) {
       EXPECT_TRUE(Part(i).p1 == Part(i).p2) << Part(i).name;
+    }
   }
 }
 

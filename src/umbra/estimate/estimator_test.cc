@@ -577,8 +577,11 @@ TEST(Estimators, AWideMixtureComponentScalesTheFirstLayerOfSomeParticles) {
   // other parameters are the plain model's, and BEC.rt moves either as far or 6 times as far.
   int wide = 0;
   for (int i = 0; i < a.size(); ++i) {
-    for (int k = 0; k < set.size(); ++k)
-      if (k != rt) ASSERT_EQ(a.states()(k, i), b.states()(k, i)) << set.parameter(k).name;
+    for (int k = 0; k < set.size(); ++k) {
+      if (k != rt) {
+        ASSERT_EQ(a.states()(k, i), b.states()(k, i)) << set.parameter(k).name;
+      }
+    }
     const double da = a.states()(rt, i) - truth[rt], db = b.states()(rt, i) - truth[rt];
     if (std::abs(db - da) < 1e-12) continue;
     EXPECT_NEAR(db, 6.0 * da, 1e-9) << "particle " << i;
@@ -616,8 +619,11 @@ TEST(Estimators, AScheduleSigmaScaleWidensOnlyTheStepsThatUseIt) {
   }
   for (const PlanStage& stage : est.plan())
     for (const auto& seq : stage.sequences)
-      for (const PlanStep& step : seq)
-        if (step.schedule.sigma_scale.empty()) EXPECT_EQ(step.sigma, sigma) << step.label;
+      for (const PlanStep& step : seq) {
+        if (step.schedule.sigma_scale.empty()) {
+          EXPECT_EQ(step.sigma, sigma) << step.label;
+        }
+      }
 
   // For a strategy of one step, a schedule's factors move the particles exactly as the same
   // factors in [motion] do.

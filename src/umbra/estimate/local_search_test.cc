@@ -262,8 +262,11 @@ TEST_F(RestartSearchTest, LeavesAShallowWellForTheTrueOne) {
   // Polished in the true well to within the final compass step (0.1 / 64 per parameter).
   for (int k : limb_) EXPECT_NEAR(r.pose[k], global_[k], 0.1 / 64 + 1e-12) << k;
   // Parameters outside the limb are not moved.
-  for (int k = 0; k < set_.size(); ++k)
-    if (std::find(limb_.begin(), limb_.end(), k) == limb_.end()) EXPECT_EQ(r.pose[k], local_[k]);
+  for (int k = 0; k < set_.size(); ++k) {
+    if (std::find(limb_.begin(), limb_.end(), k) == limb_.end()) {
+      EXPECT_EQ(r.pose[k], local_[k]);
+    }
+  }
   Eigen::VectorXd clamped = r.pose;
   set_.Clamp(clamped);
   EXPECT_EQ(clamped, r.pose);
