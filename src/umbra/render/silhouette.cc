@@ -363,17 +363,6 @@ bool BridgedHull(const ProjectedRunInfo& ia, const ProjectedRunInfo& ib, std::ve
   // tangents), a bridge, B's arc and the other bridge. Each bridge starts from the vertices
   // furthest to one side of the line joining the centres, usually one or two steps away.
   const ProjectedRun A{ia.p, ia.n, ia.ccw}, B{ib.p, ib.n, ib.ccw};
-  // A cap vertex inside its ring's projection (a part seen within some 60 degrees of its axis;
-  // a fifth of all hulls) has no bridges: test that first rather than walk round the ring
-  // looking for one.
-  if (A.n == 1 && Contains(B, A)) {
-    CopyCounterClockwise(B, h);
-    return true;
-  }
-  if (B.n == 1 && Contains(A, B)) {
-    CopyCounterClockwise(A, h);
-    return true;
-  }
   const float dx = ib.cx - ia.cx, dy = ib.cy - ia.cy;
   if (dx * dx + dy * dy < 1e-8f) return false;  // concentric: the general hull decides
   // Going counter-clockwise round the hull from A to B, the interior is on the left, so the
@@ -414,10 +403,6 @@ bool BridgedHull(const ProjectedRunInfo& ia, const ProjectedRunInfo& ib, std::ve
   h.resize(k);
   return true;
 }
-
-}  // namespace
-
-namespace {
 
 // The hull of a convex polygon R and a point q (a cap vertex and its end ring: half of all the
 // hulls drawn), counter-clockwise, by one pass of cross products instead of walking for bridges:
@@ -461,8 +446,9 @@ bool PointHull(const ProjectedRunInfo& r, Point2 q, std::vector<Point2>& h) {
 
 void ConvexPairHull(const ProjectedRunInfo& a, const ProjectedRunInfo& b, std::vector<Point2>& h,
                     RenderScratch& scratch) {
-  if (a.n == 1 && b.n >= 3 && PointHull(b, a.p[0], h)) return;
-  if (b.n == 1 && a.n >= 3 && PointHull(a, b.p[0], h)) return;
+  // A cap vertex and its ring (rings have at most kMaxRing vertices, PointHull's limit).
+  if (a.n == 1 && b.n >= 3 && b.n <= kMaxRing && PointHull(b, a.p[0], h)) return;
+  if (b.n == 1 && a.n >= 3 && a.n <= kMaxRing && PointHull(a, b.p[0], h)) return;
   if (BridgedHull(a, b, h)) return;
   scratch.points.clear();
   for (const ProjectedRunInfo* r : {&a, &b})
