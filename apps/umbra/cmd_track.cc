@@ -5,8 +5,10 @@
 #include <iostream>
 
 #include "cli.h"
+#include "umbra/estimate/strategy.h"
 #include "umbra/io/capture.h"
 #include "umbra/track/tracker.h"
+#include "umbra/util/error.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -15,14 +17,18 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
   struct Args {
     std::string capture, out;
     track::TrackOptions options;
+    bool old_refine_flag = false;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
       "track", "Track the person in a capture directory (analysis-by-synthesis, thesis ch. 4)");
   cmd->add_option("CAPTURE", args->capture, "Capture folder (or its capture.toml)")->required();
   cmd->add_option("--out", args->out, "Output folder")->required();
+  std::string strategies;
+  for (const std::string& name : estimate::BuiltinStrategyNames())
+    strategies += (strategies.empty() ? "" : ", ") + name;
   cmd->add_option("--strategy", args->options.strategy,
-                  "sir, apf, apf-vsd, apf-csd, ps, ihs, bihs, ... or a strategy .toml file")
+                  "Sampling strategy: " + strategies + ", or a strategy .toml file")
       ->capture_default_str();
   cmd->add_option("--config", args->options.strategy,
                   "Strategy file (TOML: schedules and partitions), same as --strategy FILE");
@@ -41,10 +47,12 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
          "Particle evaluations per frame (scales the strategy's particle counts; a retried "
          "frame costs about twice that)")
       ->check(NonNegative());
-  cmd->add_flag("--refine,!--no-refine", args->options.refine,
-                "Run the strategy's additions to the thesis (default on): the compass-search "
-                "polish ([refine]), the limb restarts ([restart]), the wide mixture component "
-                "of the motion model ([motion] wide_fraction) and the retries ([retry])");
+  cmd->add_flag("--thesis-only", args->options.thesis_only,
+                "Run the thesis's sampler alone, without the strategy's additions to it: the "
+                "velocity prediction ([prediction]), the mixture motion model ([mixture]), the "
+                "compass-search polish ([polish]), the limb restarts ([restart]) and the retries "
+                "([retry])");
+  cmd->add_flag("--refine,--no-refine", args->old_refine_flag)->group("");  // the old spelling
   cmd->add_option("--detail", args->options.detail_px,
                   "Level of detail of the model silhouettes: slices within this many pixels of "
                   "the band joining their neighbours are not drawn (0 = every slice)")
@@ -60,6 +68,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
+    if (args->old_refine_flag)
+      throw InputError("--no-refine", "",
+                       "--refine and --no-refine are gone: the additions to the thesis are on by "
+                       "default, and --thesis-only switches them off");
     const io::Capture capture = io::ReadCapture(args->capture);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =

@@ -15,12 +15,13 @@ endforeach()
 configure_file(builtin_schedules.cc.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_schedules.cc @ONLY)
 
 umbra_add_module(estimate
-  SOURCES weights.cc particle_set.cc motion_model.cc partitions.cc strategy.cc estimator.cc local_search.cc
+  SOURCES weights.cc particle_set.cc motion_model.cc partitions.cc config_reader.cc sampler.cc
+    polish.cc restarts.cc retry.cc mixture.cc prediction.cc strategy.cc estimator.cc local_search.cc
     ${CMAKE_CURRENT_BINARY_DIR}/builtin_schedules.cc
   DEPS umbra::evaluator umbra::body umbra::util
   PRIVATE_DEPS TBB::tbb tomlplusplus::tomlplusplus)
 
 umbra_add_test(umbra_estimate_test
   SOURCES weights_test.cc local_search_test.cc motion_model_test.cc partitions_test.cc strategy_test.cc
-    estimator_test.cc estimate_badarg_test.cc
-  DEPS umbra::estimate umbra_testing_doubles TBB::tbb GTest::gmock)
+    sections_test.cc sampler_test.cc estimator_test.cc estimate_badarg_test.cc
+  DEPS umbra::estimate umbra_testing_doubles TBB::tbb GTest::gmock tomlplusplus::tomlplusplus)

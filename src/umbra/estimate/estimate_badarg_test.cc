@@ -128,10 +128,11 @@ TEST(EstimateBadArg, BadScheduleValues) {
   }
 }
 
-// A bad value in a [section] of an otherwise good strategy: the error names the file, the key
-// and what was expected.
+// A bad value in a [section] of an otherwise good strategy: the error names the file, the key,
+// the line (the section's header is line 1, its first key line 2) and what was expected.
 struct SectionCase {
   std::string text, key, what;
+  int line = 2;
 };
 void ExpectSectionErrors(const std::string& section, const std::vector<SectionCase>& cases) {
   for (const SectionCase& k : cases) {
@@ -139,54 +140,89 @@ void ExpectSectionErrors(const std::string& section, const std::vector<SectionCa
     const Caught c =
         ParseError(Strategy(kGoodSchedule, kGoodStage, "[" + section + "]\n" + k.text));
     EXPECT_EQ(c.source, "bad.toml");
-    EXPECT_THAT(c.where, HasSubstr("key " + k.key));
+    EXPECT_THAT(c.where, HasSubstr("key " + k.key + ", line " + std::to_string(k.line)));
     EXPECT_THAT(c.message, HasSubstr(k.what));
   }
 }
 
 TEST(EstimateBadArg, BadMotionValues) {
   ExpectSectionErrors(
+      "motion", {
+                    {"cap_deg = 0", "motion.cap_deg", "positive"},
+                    {"translation_cap_mm = \"far\"", "motion.translation_cap_mm", "number"},
+                    {"sigma_scale = 2", "motion.sigma_scale", "table"},
+                    {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
+                    {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
+                    {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
+                    {"damping = 0.5", "motion.damping", "unknown key"},
+                });
+}
+
+TEST(EstimateBadArg, TheOlderFormatIsRefusedWithTheNewNames) {
+  ExpectSectionErrors(
       "motion",
       {
-          {"velocity_damping = 1.5", "motion.velocity_damping", "[0, 1]"},
-          {"velocity_damping = -0.1", "motion.velocity_damping", "[0, 1]"},
-          {"velocity_damping = \"fast\"", "motion.velocity_damping", "number"},
-          {"velocity_damping = { lower_torso = 2 }", "motion.velocity_damping.lower_torso",
+          {"velocity_damping = 0.5", "motion.velocity_damping", "[prediction] velocity_damping"},
+          {"cap_deg = 10\nwide_fraction = 0.2", "motion.wide_fraction", "[mixture] fraction", 3},
+          {"wide_sigma_scale = { \"BEC.rt\" = 6 }", "motion.wide_sigma_scale",
+           "[mixture] sigma_scale"},
+      });
+  ExpectSectionErrors("refine", {{"evaluations = 10", "refine", "now [polish]", 1}});
+  // Also in a file on a base (whose merged tables have no lines).
+  const Caught based = ParseError("base = \"bihs\"\n[refine]\nevaluations = 10\n");
+  EXPECT_EQ(based.where, "key refine, line 2");
+  EXPECT_THAT(based.message, HasSubstr("now [polish]"));
+}
+
+TEST(EstimateBadArg, BadPredictionValues) {
+  ExpectSectionErrors(
+      "prediction",
+      {
+          {"velocity_damping = 1.5", "prediction.velocity_damping", "[0, 1]"},
+          {"velocity_damping = -0.1", "prediction.velocity_damping", "[0, 1]"},
+          {"velocity_damping = \"fast\"", "prediction.velocity_damping", "number"},
+          {"velocity_damping = { lower_torso = 2 }", "prediction.velocity_damping.lower_torso",
            "[0, 1]"},
-          {"velocity_damping = { pelvis = 0.5 }", "motion.velocity_damping.pelvis", "pelvis"},
-          {"sigma_scale = 2", "motion.sigma_scale", "table"},
-          {"sigma_scale = { \"BEC.rt\" = 0 }", "motion.sigma_scale.BEC.rt", "positive"},
-          {"sigma_scale = { \"*\" = 2 }", "motion.sigma_scale.*", "unknown"},
-          {"sigma_scale = { \"BEC.rq\" = 2 }", "motion.sigma_scale.BEC.rq", "BEC.rq"},
-          {"wide_fraction = 1.0\nwide_sigma_scale = { \"BEC.rt\" = 6 }", "motion.wide_fraction",
-           "[0, 1)"},
-          {"wide_fraction = -0.1", "motion.wide_fraction", "[0, 1)"},
-          {"wide_fraction = 0.2", "motion.wide_sigma_scale", "needed"},
-          {"wide_fraction = 0.2\nwide_sigma_scale = { \"BEC.rt\" = -6 }",
-           "motion.wide_sigma_scale.BEC.rt", "positive"},
-          {"wide_fraction = 0.2\nwide_sigma_scale = { spine = 6 }", "motion.wide_sigma_scale.spine",
-           "unknown"},
-          {"damping = 0.5", "motion.damping", "unknown key"},
+          {"velocity_damping = { pelvis = 0.5 }", "prediction.velocity_damping.pelvis", "pelvis"},
+          {"damping = 0.5", "prediction.damping", "unknown key"},
+      });
+  EXPECT_THAT(ParseError("prediction = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
+              HasSubstr("table"));
+}
+
+TEST(EstimateBadArg, BadMixtureValues) {
+  ExpectSectionErrors(
+      "mixture",
+      {
+          {"fraction = 1.0\nsigma_scale = { \"BEC.rt\" = 6 }", "mixture.fraction", "[0, 1)"},
+          {"fraction = -0.1", "mixture.fraction", "[0, 1)"},
+          {"fraction = \"some\"", "mixture.fraction", "number"},
+          {"fraction = 0.2", "mixture.sigma_scale", "needed", 1},
+          {"fraction = 0.2\nsigma_scale = { \"BEC.rt\" = -6 }", "mixture.sigma_scale.BEC.rt",
+           "positive", 3},
+          {"fraction = 0.2\nsigma_scale = { spine = 6 }", "mixture.sigma_scale.spine", "unknown",
+           3},
+          {"wide_fraction = 0.2", "mixture.wide_fraction", "unknown key"},
       });
 }
 
-TEST(EstimateBadArg, BadRefineValues) {
+TEST(EstimateBadArg, BadPolishValues) {
   ExpectSectionErrors(
-      "refine", {
-                    {"evaluations = -1", "refine.evaluations", "[0, 1000000]"},
-                    {"evaluations = 2.5", "refine.evaluations", "integer"},
-                    {"step = 0", "refine.step", "positive"},
-                    {"step = \"big\"", "refine.step", "number"},
-                    {"carry = 1", "refine.carry", "true or false"},
-                    {"starts = []", "refine.starts", "at least one"},
-                    {"starts = [\"median\"]", "refine.starts", "got 'median'"},
-                    {"starts = [\"best\", \"best\"]", "refine.starts", "'best' appears twice"},
-                    {"starts = \"mean\"", "refine.starts", "array"},
-                    {"directions = -2", "refine.directions", "[0, 1000]"},
-                    {"direction_step = -1", "refine.direction_step", "positive"},
-                    {"iterations = 5", "refine.iterations", "unknown key"},
+      "polish", {
+                    {"evaluations = -1", "polish.evaluations", "[0, 1000000]"},
+                    {"evaluations = 2.5", "polish.evaluations", "integer"},
+                    {"step = 0", "polish.step", "positive"},
+                    {"step = \"big\"", "polish.step", "number"},
+                    {"carry = 1", "polish.carry", "true or false"},
+                    {"starts = []", "polish.starts", "at least one"},
+                    {"starts = [\"median\"]", "polish.starts", "got 'median'"},
+                    {"starts = [\"best\", \"best\"]", "polish.starts", "'best' appears twice"},
+                    {"starts = \"mean\"", "polish.starts", "array"},
+                    {"directions = -2", "polish.directions", "[0, 1000]"},
+                    {"direction_step = -1", "polish.direction_step", "positive"},
+                    {"iterations = 5", "polish.iterations", "unknown key"},
                 });
-  EXPECT_THAT(ParseError("refine = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
+  EXPECT_THAT(ParseError("polish = 3\n" + Strategy(kGoodSchedule, kGoodStage)).message,
               HasSubstr("table"));
 }
 
@@ -232,20 +268,22 @@ TEST(EstimateBadArg, BadBases) {
 TEST(EstimateBadArg, BadRestartValues) {
   const std::string groups = "\ngroups = [[\"upper_arm_left\"]]";
   ExpectSectionErrors(
-      "restart", {
-                     {"samples = -1" + groups, "restart.samples", "[0, 1000000]"},
-                     {"samples = 1.5" + groups, "restart.samples", "integer"},
-                     {"keep = 0" + groups, "restart.keep", "[1, 1000]"},
-                     {"evaluations = -3" + groups, "restart.evaluations", "[0, 1000000]"},
-                     {"step = 0" + groups, "restart.step", "positive"},
-                     {"samples = 10", "restart.groups", "samples > 0 needs groups"},
-                     {"groups = \"arms\"", "restart.groups", "array"},
-                     {"groups = [[]]", "restart.groups[0]", "at least one partition"},
-                     {"groups = [[\"upper_arm_left\", \"elbow\"]]", "restart.groups[0][1]",
-                      "unknown partition or parameter 'elbow'"},
-                     {"groups = [[\"LS.qb + \"]]", "restart.groups[0][0]", "empty partition name"},
-                     {"tries = 5" + groups, "restart.tries", "unknown key"},
-                 });
+      "restart",
+      {
+          {"samples = -1" + groups, "restart.samples", "[0, 1000000]"},
+          {"samples = 1.5" + groups, "restart.samples", "integer"},
+          {"keep = 0" + groups, "restart.keep", "[1, 1000]"},
+          {"evaluations = -3" + groups, "restart.evaluations", "[0, 1000000]"},
+          {"step = 0" + groups, "restart.step", "positive"},
+          {"samples = 10", "restart.groups", "samples > 0 needs groups", 1},
+          {"groups = \"arms\"", "restart.groups", "array"},
+          {"groups = [[]]", "restart.groups[0]", "at least one partition"},
+          {"groups = [[\"upper_arm_left\", \"elbow\"]]", "restart.groups[0][1]",
+           "unknown partition or parameter 'elbow'"},
+          {"groups = [[\"LS.qb + \"]]", "restart.groups[0][0]", "empty partition name"},
+          {"groups = [\n  [\"head\"],\n  [\"hand\"],\n]", "restart.groups[1][0]", "'hand'", 4},
+          {"tries = 5" + groups, "restart.tries", "unknown key"},
+      });
 }
 
 TEST(EstimateBadArg, BadStages) {

@@ -8,6 +8,25 @@
 // Eq. 4.27 + 4.29/4.30. Random numbers are keyed by (seed, frame, stage, branch, step, layer,
 // particle) and every reduction runs serially in particle order, so results are bit-identical
 // for any number of threads.
+// The estimator umbra tracks with: the thesis's sampler (sampler.h: SIR, APF, PS, IHS, BIHS,
+// adaptive sample sets; thesis chapter 4) and the additions umbra runs around it, composed per
+// frame in this order:
+//
+//   1. velocity prediction (prediction.h, [prediction]): the particles move by a damped
+//      constant velocity from the last two estimates;
+//   2. the sampler's pass over the stages (with the mixture's first-layer proposal, mixture.h,
+//      [mixture]), giving the particle set and its estimate (Eq. 4.18 or the best particle);
+//   3. the polish (polish.h, [polish]): a compass search of the estimate from several starts;
+//   4. the limb restarts (restarts.h, [restart]): a global search per limb;
+//   5. a retry (retry.h, [retry]): when the error stands out from the last frames', steps 2-4
+//      again from the same particles with wider spreads; the lower error wins.
+//
+// Every addition is off unless its section turns it on, and EstimatorOptions::thesis_only
+// switches all of them off: what is left is the thesis's sampler alone. A budget scales the
+// particle counts and the additions' evaluations by one factor.
+//
+// Random numbers are keyed by (seed, frame, pass, ...) and every reduction runs serially, so
+// results are bit-identical for any number of threads.
 #pragma once
 
 #include <Eigen/Core>
@@ -19,28 +38,25 @@
 #include <vector>
 
 #include "umbra/body/pose.h"
-#include "umbra/estimate/local_search.h"
+#include "umbra/estimate/mixture.h"
 #include "umbra/estimate/motion_model.h"
 #include "umbra/estimate/particle_set.h"
+#include "umbra/estimate/polish.h"
+#include "umbra/estimate/prediction.h"
+#include "umbra/estimate/restarts.h"
+#include "umbra/estimate/retry.h"
+#include "umbra/estimate/sampler.h"
 #include "umbra/estimate/strategy.h"
 #include "umbra/evaluator/evaluator.h"
 
 namespace umbra::estimate {
 
-// One annealing layer as it ran.
-struct LayerStats {
-  int stage = 0, sequence = 0, step = 0, layer = 0;
-  int particles = 0;
-  double beta = 0;      // Eq. 4.29 exponent used (0 for Eq. 4.30)
-  double survival = 0;  // D / N after weighting (Eq. 4.28)
-  double min_error = 0, max_error = 0;
-  double spread = -1;  // adaptive sets: mean sqrt eigenvalue of the z-scored covariance
-};
-
 struct FrameResult {
-  Eigen::VectorXd estimate;  // weighted mean (Eq. 4.18) or best particle, per the config
-  Eigen::VectorXd best;      // lowest-error particle of the final set
-  double best_error = 0;     // its error (with the final, full model)
+  // The sampler's weighted mean (Eq. 4.18) or best particle, per the config, after the polish
+  // and the restarts.
+  Eigen::VectorXd estimate;
+  Eigen::VectorXd best;   // lowest-error particle of the sampler's final set
+  double best_error = 0;  // its error (with the final, full model)
   // The shift of the velocity prediction (damping * (x_{t-1} - x_{t-2})) every particle got
   // before the first layer; zero without velocity prediction.
   Eigen::VectorXd predicted;
@@ -49,7 +65,7 @@ struct FrameResult {
   double survival_last = 0;  // D/N of the final set
   int layers = 0;            // layers run (all stages, sequences, steps and [retry] passes)
   // The estimate's error with the full model after the polish and the restarts; -1 when the
-  // strategy has neither (nor [retry]), which would be the only reason to compute it.
+  // strategy has neither (nor [retry]), which would be the only reasons to compute it.
   double estimate_error = -1;
   int restarts = 0;        // limbs whose global search ([restart]) replaced the estimate's
   bool retried = false;    // the frame was sampled a second time ([retry])
@@ -65,26 +81,11 @@ struct EstimatorOptions {
   std::optional<Diffusion> diffusion;  // set on every schedule
   bool adaptive = false;  // true: every schedule becomes adaptive (4.5.3); beta / survival
                           // lists are then read as functions of the progress through the layers
-  std::optional<StrategyConfig::Estimate> estimate;
-  // false: the strategy as the thesis has it: no compass-search polish ([refine]), no limb
-  // restarts ([restart]) and no wide mixture component ([motion] wide_fraction).
-  bool refine = true;
-  // ([restart]): the thesis's bare strategies
-};
-
-// One step of the plan: an APF over a set of parameters.
-struct PlanStep {
-  std::string label;        // "upper_leg_left + lower_leg_left", or "*"
-  std::vector<int> params;  // parameters diffused in this step
-  std::vector<int> active;  // those with a non-zero motion sigma (d of Eq. 4.40)
-  body::PartMask draw;      // parts of the partial model (4.4.2)
-  Schedule schedule;
-  int particles = 0;      // per sequence (adaptive: N of Eq. 4.40, already divided by bf)
-  Eigen::VectorXd sigma;  // the motion model's sigma, times the schedule's sigma_scale
-};
-struct PlanStage {
-  std::string name;
-  std::vector<std::vector<PlanStep>> sequences;
+  std::optional<SamplerConfig::Estimate> estimate;
+  // true: the strategy as the thesis has it, the sampler alone: no velocity prediction
+  // ([prediction]), no mixture motion model ([mixture]), no polish ([polish]), no limb
+  // restarts ([restart]) and no retries ([retry]).
+  bool thesis_only = false;
 };
 
 class Estimator {
@@ -98,8 +99,9 @@ class Estimator {
   // Replaces the particle set (weights must sum to 1; dim must equal set().size()).
   virtual void SetParticles(ParticleSet particles) = 0;
   // Replaces the estimates of the frames before the next Step() (oldest first; each of dim
-  // set().size()), which the velocity prediction of the motion model uses (the last two). A
-  // resumed run passes the estimates it wrote. Initialize() clears them.
+  // set().size()), which the velocity prediction ([prediction]) uses (the last two) and the
+  // polish's "previous" start (the last). A resumed run passes the estimates it wrote.
+  // Initialize() clears them.
   virtual void SetHistory(std::vector<Eigen::VectorXd> estimates) = 0;
   virtual const ParticleSet& particles() const = 0;
   // One timestep: evolves the particle set of the previous frame through all stages against the
@@ -115,18 +117,19 @@ class Estimator {
   virtual std::int64_t NominalEvaluations() const = 0;
 };
 
-// The engine behind every strategy.
+// The composition of the sampler and the additions (see the top of this file).
 class HierarchicalEstimator : public Estimator {
  public:
-  // Compiles `config` for `set` at `fps` (partitions resolved, empty ones dropped, particle
-  // counts budget-scaled). Throws InputError(config.source or its partitions file, ...) when a
-  // partition names an unknown parameter, when a partitioned strategy leaves parameters of the
-  // set unestimated, or when a sequence estimates a part before its kinematic predecessor.
+  // Compiles `config` (with `options` applied) for `set` at `fps`: the sampler's plan
+  // (Sampler), the additions, and the budget. Throws InputError(config.source or its
+  // partitions file, ...) as the Sampler does: a partition naming an unknown parameter, a
+  // partitioned strategy leaving parameters of the set unestimated, a sequence estimating a
+  // part before its kinematic predecessor.
   HierarchicalEstimator(const StrategyConfig& config, const body::ParameterSet& set, double fps,
                         const EstimatorOptions& options = {});
 
   std::string_view name() const override { return name_; }
-  const body::ParameterSet& set() const override { return motion_.set(); }
+  const body::ParameterSet& set() const override { return sampler_.set(); }
   void Initialize(const Eigen::VectorXd& pose) override;
   void SetParticles(ParticleSet particles) override;
   void SetHistory(std::vector<Eigen::VectorXd> estimates) override;
@@ -135,45 +138,36 @@ class HierarchicalEstimator : public Estimator {
   FrameResult Step(const Evaluator& evaluator, int frame, std::uint64_t seed) override;
   std::int64_t NominalEvaluations() const override;
 
-  const MotionModel& motion() const { return motion_; }
-  const PartitionTable& partitions() const { return table_; }
-  const std::vector<PlanStage>& plan() const { return plan_; }
-  const StrategyConfig& config() const { return config_; }
+  const Sampler& sampler() const { return sampler_; }
+  const MotionModel& motion() const { return sampler_.motion(); }
+  const PartitionTable& partitions() const { return sampler_.partitions(); }
+  const std::vector<PlanStage>& plan() const { return sampler_.plan(); }
+  const StrategyConfig& config() const { return config_; }  // with the options applied
 
  private:
-  struct Run;
-  // One pass over a frame: the stages of `plan` from `start`, then the polish and the restarts.
+  // One pass over a frame: the sampler from `start`, then the polish and the restarts.
   struct Pass {
     ParticleSet particles;
     Eigen::VectorXd estimate, best;
     double best_error = 0, estimate_error = -1;
     int restarts = 0;
+    std::int64_t evaluations = 0;  // of the polish, the restarts and the estimate's score
   };
-  Pass RunPass(Run& run, ParticleSet start, const std::vector<PlanStage>& plan) const;
-  // One APF (Alg. 4.4) over the step's parameters, starting from `input`.
-  ParticleSet RunStep(Run& run, const ParticleSet& input, const PlanStep& step, int stage,
-                      int sequence, int step_index) const;
+  Pass RunPass(const Evaluator& evaluator, int frame, std::uint64_t seed, std::uint64_t pass,
+               const ParticleSet& start, const Eigen::VectorXd* sigma_factors,
+               SamplerStats& stats) const;
 
   std::string name_;
   StrategyConfig config_;
-  MotionModel motion_;
-  int refine_evaluations_ = 0;  // the [refine] budget, scaled with the particle counts
-  // The [restart] groups compiled: per group the steps of RestartSearch and its polish steps.
-  struct RestartGroup {
-    std::vector<RestartStep> steps;
-    Eigen::VectorXd polish_step;
-  };
-  std::vector<RestartGroup> restart_groups_;
-  RestartOptions restart_options_;  // scaled with the particle counts
-  PartitionTable table_;
-  std::vector<PlanStage> plan_;
-  std::vector<PlanStage> retry_plan_;  // plan_ with [retry] sigma_scale's spreads
-  std::vector<double> error_history_;  // the last [retry] frames' estimate errors, oldest first
+  Sampler sampler_;
+  VelocityPrediction prediction_;
+  FirstLayerProposal mixture_;
+  Polish polish_;
+  LimbRestarts restarts_;
+  Retry retry_;
   ParticleSet particles_;
-  Eigen::VectorXd velocity_damping_;      // a of the velocity prediction, per parameter
-  Eigen::VectorXd wide_sigma_scale_;      // the mixture's wide component, per parameter
   std::vector<Eigen::VectorXd> history_;  // the last (at most two) estimates, oldest first
-  Eigen::VectorXd initial_;               // the pose of Initialize (a "previous" refine start)
+  Eigen::VectorXd initial_;               // the pose of Initialize (a "previous" polish start)
 };
 
 // Builds an estimator. `strategy` is a built-in name (BuiltinStrategyNames(): "sir", "apf",

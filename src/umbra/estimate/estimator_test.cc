@@ -142,7 +142,7 @@ TEST(Estimators, ConvergeWithinOneFrameAtTenThousandEvaluations) {
 TEST(Estimators, BihsBeatsSirAtEqualEvaluations) {
   EstimatorOptions o;
   o.budget = 5000;
-  o.refine = false;  // the thesis's comparison: sampling alone
+  o.thesis_only = true;  // the thesis's comparison: sampling alone
   for (int seed = 10; seed < 13; ++seed) {
     const Outcome bihs = Track("bihs", o, 2, seed);
     const Outcome sir = Track("sir", o, 2, seed);
@@ -306,7 +306,7 @@ TEST(Estimators, BihsBranchesDrawTheTorsoAndTheirOwnParts) {
   RecordingEvaluator eval(inner);
   EstimatorOptions o;
   o.budget = 3000;
-  o.refine = false;  // only the stages (the polish evaluates the whole model)
+  o.thesis_only = true;  // only the stages (the polish evaluates the whole model)
   auto est = MakeEstimator("bihs", set, 25.0, o);
   est->Initialize(truth);
   const FrameResult r = est->Step(eval, 0, 1);
@@ -405,7 +405,7 @@ TEST(Estimators, BudgetSizesEveryStrategy) {
   // most 2000 of the compass search from each of its 3 starts and, per limb, 2 steps of 200
   // restart samples and 4 polishes of at most 200.
   EstimatorOptions bare;
-  bare.refine = false;
+  bare.thesis_only = true;
   const std::int64_t sampling = MakeEstimator("bihs", set, 25.0, bare)->NominalEvaluations();
   EXPECT_NEAR(sampling, 10000, 500);
   EXPECT_EQ(MakeEstimator("bihs", set, 25.0)->NominalEvaluations(),
@@ -492,12 +492,12 @@ double MovingTruthError(const StrategyConfig& config, int frames, std::uint64_t 
 
 TEST(Estimators, VelocityPredictionFollowsConstantVelocityMotion) {
   StrategyConfig still = BuiltinStrategy("bihs");
-  still.velocity_damping.clear();
+  still.prediction.velocity_damping.clear();
   StrategyConfig moving = still;
   // The prediction on the partitions that move (elsewhere it would only add the scatter of two
   // estimates to the prior).
   for (const char* moved : {"lower_torso", "upper_arm_left", "lower_arm_left"})
-    moving.velocity_damping[moved] = 1.0;
+    moving.prediction.velocity_damping[moved] = 1.0;
   double error_still = 0, error_moving = 0;
   for (std::uint64_t seed : {1, 2}) {
     error_still += MovingTruthError(still, 10, seed) / 2;
@@ -515,8 +515,9 @@ TEST(Estimators, VelocityPredictionUsesTheLastTwoEstimatesAndResumes) {
   const Eigen::VectorXd truth = TruePose(set, 12);
   JointDistanceEvaluator eval(Model(), set, truth);
   StrategyConfig c = BuiltinStrategy("apf_csd");
-  c.velocity_damping["lower_torso"] = 0.5;
-  c.velocity_damping["BEC.rt"] = 1.0;  // a parameter's own entry wins over its partition's
+  c.prediction.velocity_damping["lower_torso"] = 0.5;
+  c.prediction.velocity_damping["BEC.rt"] =
+      1.0;  // a parameter's own entry wins over its partition's
   EstimatorOptions o;
   o.budget = 1000;
   auto est = MakeEstimator(c, set, 25.0, o);
@@ -549,10 +550,11 @@ TEST(Estimators, VelocityPredictionUsesTheLastTwoEstimatesAndResumes) {
 TEST(Estimators, SigmaScaleMultipliesTheMotionSigma) {
   const body::ParameterSet& set = body::ParameterSet::Tracking();
   StrategyConfig c = BuiltinStrategy("bihs");
-  c.sigma_scale["lower_torso"] = 2.0;
-  c.sigma_scale["BEC.rt"] = 3.0;
+  c.sampler.sigma_scale["lower_torso"] = 2.0;
+  c.sampler.sigma_scale["BEC.rt"] = 3.0;
   const HierarchicalEstimator est(c, set, 25.0);
-  const Eigen::VectorXd base = set.InterFrameSigma(25.0, c.cap_deg, c.translation_cap_mm);
+  const Eigen::VectorXd base =
+      set.InterFrameSigma(25.0, c.sampler.cap_deg, c.sampler.translation_cap_mm);
   EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("BEC.x")], 2.0 * base[set.Find("BEC.x")]);
   EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("LS.qt")], 2.0 * base[set.Find("LS.qt")]);
   EXPECT_DOUBLE_EQ(est.motion().sigma()[set.Find("BEC.rt")], 3.0 * base[set.Find("BEC.rt")]);
@@ -565,8 +567,8 @@ TEST(Estimators, AWideMixtureComponentScalesTheFirstLayerOfSomeParticles) {
   JointDistanceEvaluator eval(Model(), set, truth);
   const StrategyConfig plain = BuiltinStrategy("sir");
   StrategyConfig mixed = plain;
-  mixed.wide_fraction = 0.25;
-  mixed.wide_sigma_scale["BEC.rt"] = 6.0;
+  mixed.mixture.fraction = 0.25;
+  mixed.mixture.sigma_scale["BEC.rt"] = 6.0;
   EstimatorOptions o;
   o.budget = 4000;
   auto run = [&](const StrategyConfig& c) {
@@ -595,8 +597,9 @@ TEST(Estimators, AWideMixtureComponentScalesTheFirstLayerOfSomeParticles) {
   // Binomial count of wide particles: 4 standard deviations of n f (1 - f).
   const double n = a.size(), mean = 0.25 * n, sd = std::sqrt(n * 0.25 * 0.75);
   EXPECT_NEAR(wide, mean, 4 * sd);
-  // Without the strategy's additions to the thesis (umbra track --no-refine) the model is plain.
-  o.refine = false;
+  // Without the strategy's additions to the thesis (umbra track --thesis-only) the model is
+  // plain.
+  o.thesis_only = true;
   EXPECT_EQ(run(mixed).states(), run(plain).states());
 }
 
@@ -604,11 +607,11 @@ TEST(Estimators, AScheduleSigmaScaleWidensOnlyTheStepsThatUseIt) {
   const body::ParameterSet& set = body::ParameterSet::Tracking();
   // BIHS with a second full-state sequence whose schedule searches the pelvis rotations wider.
   StrategyConfig c = BuiltinStrategy("bihs");
-  Schedule wide = c.schedules.at("full");
+  Schedule wide = c.sampler.schedules.at("full");
   wide.sigma_scale = {{"BEC.rt", 6.0}, {"lower_torso", 2.0}};
-  c.schedules["full_wide"] = wide;
-  c.stages[0].sequences.push_back({StepDef{{"*"}, "full_wide", 100}});
-  c.sigma_scale["BEC.rt"] = 1.5;  // [motion] factors apply to every step, and multiply
+  c.sampler.schedules["full_wide"] = wide;
+  c.sampler.stages[0].sequences.push_back({StepDef{{"*"}, "full_wide", 100}});
+  c.sampler.sigma_scale["BEC.rt"] = 1.5;  // [motion] factors apply to every step, and multiply
   const HierarchicalEstimator est(c, set, 25.0);
   const Eigen::VectorXd& sigma = est.motion().sigma();
   const PlanStage& full = est.plan()[0];
@@ -643,8 +646,9 @@ TEST(Estimators, AScheduleSigmaScaleWidensOnlyTheStepsThatUseIt) {
     return e->particles();
   };
   StrategyConfig by_motion = BuiltinStrategy("apf_csd"), by_schedule = by_motion;
-  by_motion.sigma_scale = {{"BEC.rt", 3.0}};
-  for (auto& [name, schedule] : by_schedule.schedules) schedule.sigma_scale = {{"BEC.rt", 3.0}};
+  by_motion.sampler.sigma_scale = {{"BEC.rt", 3.0}};
+  for (auto& [name, schedule] : by_schedule.sampler.schedules)
+    schedule.sigma_scale = {{"BEC.rt", 3.0}};
   EXPECT_EQ(run(by_motion).states(), run(by_schedule).states());
   EXPECT_NE(run(by_motion).states(), run(BuiltinStrategy("apf_csd")).states());
 }
@@ -749,8 +753,8 @@ using umbra::testing::MeanJointError;
 using umbra::testing::QuadraticEvaluator;
 namespace {
 
-TEST(Estimators, RefinementLowersTheError) {
-  // The compass search after the stages ([refine]) starts from the estimate, so its result can
+TEST(Estimators, ThePolishLowersTheError) {
+  // The compass search after the stages ([polish]) starts from the estimate, so its result can
   // only be better.
   using namespace body;
   const ParameterSet& set = ParameterSet::Tracking();
@@ -758,9 +762,9 @@ TEST(Estimators, RefinementLowersTheError) {
   const JointDistanceEvaluator eval(Model(), set, truth);
   auto scratch = eval.NewScratch();
   EstimatorOptions bare;  // no budget: both run the same stages, the polish comes on top
-  bare.refine = false;
+  bare.thesis_only = true;
   EstimatorOptions polished = bare;
-  polished.refine = true;
+  polished.thesis_only = false;
   const Eigen::VectorXd start = set.NullPose({0, 0, 1000});
   auto a = MakeEstimator("bihs", set, 25.0, bare);
   auto b = MakeEstimator("bihs", set, 25.0, polished);
@@ -792,7 +796,7 @@ TEST(Estimators, RestartsFindALimbTheParticlesLost) {
   StrategyConfig with = BuiltinStrategy("bihs");
   with.restart.samples = 300;
   with.restart.groups = {{"upper_arm_left", "lower_arm_left"}};
-  with.refine_evaluations = 0;
+  with.polish.evaluations = 0;
   StrategyConfig without = with;
   without.restart.samples = 0;
   HierarchicalEstimator a(with, set, 25.0), b(without, set, 25.0);
@@ -819,7 +823,7 @@ TEST(Estimators, RestartsFindALimbTheParticlesLost) {
   EXPECT_LT((hand(next.estimate) - hand(truth)).norm(), 0.05 * start_mm);
 }
 
-TEST(Estimators, RefineStartsKeepTheLowestError) {
+TEST(Estimators, PolishStartsKeepTheLowestError) {
   // A static truth and the tracker started on it: the previous estimate (the initial pose in
   // the first frame) scores 0 (up to the rounding of the spine coupling, ~1e-11 mm), which
   // neither the polished mean nor a restart can beat, so with it among the starts the estimate
@@ -829,10 +833,10 @@ TEST(Estimators, RefineStartsKeepTheLowestError) {
   const Eigen::VectorXd truth = TruePose(set, 9);
   const JointDistanceEvaluator eval(Model(), set, truth);
   StrategyConfig mean_only = BuiltinStrategy("bihs");
-  mean_only.refine_starts = {StrategyConfig::RefineStart::kMean};
+  using Start = PolishConfig::Start;
+  mean_only.polish.starts = {Start::kMean};
   StrategyConfig all = mean_only;
-  all.refine_starts = {StrategyConfig::RefineStart::kMean, StrategyConfig::RefineStart::kBest,
-                       StrategyConfig::RefineStart::kPrevious};
+  all.polish.starts = {Start::kMean, Start::kBest, Start::kPrevious};
   HierarchicalEstimator a(mean_only, set, 25.0), b(all, set, 25.0);
   a.Initialize(truth);
   b.Initialize(truth);
@@ -934,9 +938,9 @@ TEST(Estimators, RetriesNeedTheErrorsOfTheLastFramesOnResume) {
   HierarchicalEstimator forgetful(c, set, 25.0, o);
   forgetful.SetParticles(after_1);
   EXPECT_FALSE(forgetful.Step(at_turned, 2, 2).retried);
-  // --no-refine (the thesis's strategy) switches retries off.
+  // --thesis-only (the thesis's strategy) switches retries off.
   EstimatorOptions bare = o;
-  bare.refine = false;
+  bare.thesis_only = true;
   HierarchicalEstimator thesis(c, set, 25.0, bare);
   thesis.SetParticles(after_1);
   thesis.SetErrorHistory({r0.estimate_error, r1.estimate_error});
@@ -954,7 +958,7 @@ TEST(Estimators, APreviousStartWithoutAPreviousPoseFallsBackToTheMean) {
   const Eigen::VectorXd start = Perturbed(set, truth, 1.0, 10);
   const JointDistanceEvaluator eval(Model(), set, truth);
   StrategyConfig c = BuiltinStrategy("bihs");
-  c.refine_starts = {StrategyConfig::RefineStart::kPrevious};
+  c.polish.starts = {PolishConfig::Start::kPrevious};
   HierarchicalEstimator est(c, set, 25.0);
   est.SetParticles(ParticleSet::Uniform(start, 1));
   const FrameResult r = est.Step(eval, 0, 1);

@@ -98,4 +98,17 @@ body::PartMask PartitionTable::PartsOf(const std::vector<int>& params) const {
   return mask;
 }
 
+Eigen::VectorXd ValuesByName(const PartitionTable& table,
+                             const std::map<std::string, double>& values, double fallback) {
+  const body::ParameterSet& set = table.set();
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(set.size(), fallback);
+  if (auto it = values.find("*"); it != values.end()) v.setConstant(it->second);
+  for (const auto& [name, value] : values)
+    if (const Partition* part = table.Find(name))
+      for (int i : part->params) v[i] = value;
+  for (const auto& [name, value] : values)
+    if (const int i = set.Find(name); i >= 0 && table.Find(name) == nullptr) v[i] = value;
+  return v;
+}
+
 }  // namespace umbra::estimate

@@ -6,6 +6,8 @@
 // one file serves the raw / full / tracking / upright sets.
 #pragma once
 
+#include <Eigen/Core>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -57,5 +59,12 @@ class PartitionTable {
   // For each part, the parameters that decide whether it is drawn (own or inherited).
   std::vector<std::vector<int>> part_params_;
 };
+
+// A value per parameter of `table.set()` from a table by name (a strategy's sigma_scale or
+// velocity_damping): `fallback`, then "*" (every parameter), then each partition's value on its
+// parameters, then single parameters' own values (which win). Names of neither kind in the set
+// are skipped.
+Eigen::VectorXd ValuesByName(const PartitionTable& table,
+                             const std::map<std::string, double>& values, double fallback);
 
 }  // namespace umbra::estimate

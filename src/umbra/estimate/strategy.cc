@@ -3,12 +3,11 @@
 #include <toml++/toml.h>
 
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "umbra/estimate/config_reader.h"
 #include "umbra/util/error.h"
 #include "umbra/util/toml_file.h"
 
@@ -24,105 +23,7 @@ extern const int kNumBuiltinScheduleFiles;
 
 namespace {
 
-// ---- TOML helpers ---------------------------------------------------------------------------
-
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-  const std::string& source() const { return source_; }
-
-  [[noreturn]] void Fail(const std::string& key, const toml::node* n,
-                         const std::string& what) const {
-    std::string where = "key " + key;
-    if (n != nullptr && n->source().begin.line > 0)
-      where += ", line " + std::to_string(n->source().begin.line);
-    throw InputError(source_, where, what);
-  }
-
-  void CheckKeys(const toml::table& t, const std::string& prefix,
-                 std::initializer_list<std::string_view> allowed) const {
-    for (auto&& [k, v] : t) {
-      if (std::find(allowed.begin(), allowed.end(), k.str()) != allowed.end()) continue;
-      std::string list;
-      for (std::string_view a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
-      Fail(Join(prefix, std::string(k.str())), &v, "unknown key (expected one of " + list + ")");
-    }
-  }
-
-  static std::string Join(const std::string& prefix, const std::string& key) {
-    return prefix.empty() ? key : prefix + "." + key;
-  }
-
-  double Number(const toml::node& n, const std::string& key) const {
-    if (auto v = n.value<double>(); v && (n.is_integer() || n.is_floating_point())) {
-      if (!std::isfinite(*v)) Fail(key, &n, "must be finite");
-      return *v;
-    }
-    Fail(key, &n, "expected a number");
-  }
-  double PositiveNumber(const toml::node& n, const std::string& key) const {
-    const double v = Number(n, key);
-    if (!(v > 0)) Fail(key, &n, "must be positive (got " + Format(v) + ")");
-    return v;
-  }
-  std::int64_t Integer(const toml::node& n, const std::string& key) const {
-    if (!n.is_integer()) Fail(key, &n, "expected an integer");
-    return *n.value<std::int64_t>();
-  }
-  int PositiveInt(const toml::node& n, const std::string& key) const {
-    const std::int64_t v = Integer(n, key);
-    if (v <= 0) Fail(key, &n, "must be a positive integer (got " + std::to_string(v) + ")");
-    if (v > 100000000) Fail(key, &n, "is unreasonably large (" + std::to_string(v) + ")");
-    return static_cast<int>(v);
-  }
-  std::string String(const toml::node& n, const std::string& key) const {
-    if (!n.is_string()) Fail(key, &n, "expected a string");
-    return *n.value<std::string>();
-  }
-  bool Bool(const toml::node& n, const std::string& key) const {
-    if (!n.is_boolean()) Fail(key, &n, "expected true or false");
-    return *n.value<bool>();
-  }
-  const toml::table& Table(const toml::node& n, const std::string& key) const {
-    if (!n.is_table()) Fail(key, &n, "expected a table");
-    return *n.as_table();
-  }
-  const toml::array& Array(const toml::node& n, const std::string& key) const {
-    if (!n.is_array()) Fail(key, &n, "expected an array");
-    return *n.as_array();
-  }
-  // A number (returned as one entry) or an array of numbers, all positive.
-  std::vector<double> PositiveNumbers(const toml::node& n, const std::string& key,
-                                      bool* scalar) const {
-    std::vector<double> out;
-    *scalar = !n.is_array();
-    if (*scalar) {
-      out.push_back(PositiveNumber(n, key));
-      return out;
-    }
-    const toml::array& a = *n.as_array();
-    if (a.empty()) Fail(key, &n, "must not be empty");
-    for (size_t i = 0; i < a.size(); ++i)
-      out.push_back(PositiveNumber(a[i], key + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-  std::vector<std::string> Strings(const toml::node& n, const std::string& key) const {
-    const toml::array& a = Array(n, key);
-    std::vector<std::string> out;
-    for (size_t i = 0; i < a.size(); ++i)
-      out.push_back(String(a[i], key + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-
-  static std::string Format(double v) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-  }
-
- private:
-  std::string source_;
-};
+using config::Reader;
 
 toml::table ParseText(std::string_view text, const std::string& source) {
   return ParseTomlText(text, source);
@@ -135,12 +36,6 @@ std::string ReadFile(const std::filesystem::path& file, const std::string& sourc
   std::ostringstream ss;
   ss << in.rdbuf();
   return ss.str();
-}
-
-bool KnownParameter(std::string_view name) {
-  for (std::string_view set : body::ParameterSet::Names())
-    if (body::ParameterSet::Get(set).Find(name) >= 0) return true;
-  return false;
 }
 
 std::vector<PartitionDef> ReadPartitionTables(const Reader& r, const toml::node& node,
@@ -163,7 +58,7 @@ std::vector<PartitionDef> ReadPartitionTables(const Reader& r, const toml::node&
     if (params == nullptr) r.Fail(k + ".parameters", &arr[i], "missing");
     d.parameters = r.Strings(*params, k + ".parameters");
     for (size_t j = 0; j < d.parameters.size(); ++j)
-      if (!KnownParameter(d.parameters[j]))
+      if (!config::KnownParameter(d.parameters[j]))
         r.Fail(k + ".parameters[" + std::to_string(j) + "]", &(*params->as_array())[j],
                "unknown parameter '" + d.parameters[j] +
                    "' (expected a ParameterSet name such as BEC.x, LS.qt, OSL.rn)");
@@ -285,9 +180,7 @@ Schedule ReadSchedule(const Reader& r, const toml::table& t, const std::string& 
   if (const toml::node* n = t.get("min_particles"))
     s.min_particles = r.PositiveInt(*n, key + ".min_particles");
   if (const toml::node* n = t.get("sigma_scale"))
-    for (auto&& [k, f] : r.Table(*n, key + ".sigma_scale"))
-      s.sigma_scale[std::string(k.str())] =
-          r.PositiveNumber(f, key + ".sigma_scale." + std::string(k.str()));
+    s.sigma_scale = r.Factors(*n, key + ".sigma_scale");
   if (!s.adaptive) {
     for (const char* k : {"r", "particles_per_dof", "min_particles"})
       if (t.get(k) != nullptr) r.Fail(key + "." + k, t.get(k), "needs adaptive = true");
@@ -297,18 +190,10 @@ Schedule ReadSchedule(const Reader& r, const toml::table& t, const std::string& 
 
 // ---- Stages ----------------------------------------------------------------------------------
 
-std::vector<std::string> SplitPartitions(const Reader& r, const std::string& text,
-                                         const toml::node* n, const std::string& key) {
-  std::vector<std::string> out = SplitSum(text);
-  for (const std::string& name : out)
-    if (name.empty()) r.Fail(key, n, "empty partition name in '" + text + "'");
-  return out;
-}
-
 StepDef ReadStep(const Reader& r, const toml::node& n, const std::string& key) {
   StepDef step;
   if (n.is_string()) {
-    step.partitions = SplitPartitions(r, *n.value<std::string>(), &n, key);
+    step.partitions = config::SplitPartitions(r, *n.value<std::string>(), &n, key);
     return step;
   }
   if (!n.is_table())
@@ -318,7 +203,8 @@ StepDef ReadStep(const Reader& r, const toml::node& n, const std::string& key) {
   const toml::node* parts = t.get("partitions");
   if (parts == nullptr) r.Fail(key + ".partitions", &n, "missing");
   if (parts->is_string()) {
-    step.partitions = SplitPartitions(r, *parts->value<std::string>(), parts, key + ".partitions");
+    step.partitions =
+        config::SplitPartitions(r, *parts->value<std::string>(), parts, key + ".partitions");
   } else {
     step.partitions = r.Strings(*parts, key + ".partitions");
     if (step.partitions.empty()) r.Fail(key + ".partitions", parts, "must not be empty");
@@ -354,7 +240,7 @@ StageDef ReadStage(const Reader& r, const toml::table& t, const std::string& key
 
 // Checks references and the BIHS prerequisite that all sequences of a stage estimate the same
 // partitions (4.5.2).
-void ValidateStages(const Reader& r, const toml::table& root, const StrategyConfig& c) {
+void ValidateStages(const Reader& r, const toml::table& root, const SamplerConfig& c) {
   const toml::array* stage_nodes = root.get("stage")->as_array();
   for (size_t s = 0; s < c.stages.size(); ++s) {
     const StageDef& stage = c.stages[s];
@@ -398,53 +284,7 @@ void ValidateStages(const Reader& r, const toml::table& root, const StrategyConf
   }
 }
 
-// ---- Output ----------------------------------------------------------------------------------
-
-std::string Quote(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    out += c;
-  }
-  return out + "\"";
-}
-
-// A table of factors by name, written inline: { "BEC.rt" = 6, head = 0.5 }.
-std::string InlineTable(const std::map<std::string, double>& table) {
-  std::string out = "{";
-  bool first = true;
-  for (const auto& [name, value] : table) {
-    out += (first ? " " : ", ") + Quote(name) + " = " + Reader::Format(value);
-    first = false;
-  }
-  return out + " }";
-}
-
-std::string Numbers(const std::vector<double>& v) {
-  std::string out = "[";
-  for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + Reader::Format(v[i]);
-  return out + "]";
-}
-
-std::string Names(const std::vector<std::string>& v) {
-  std::string out = "[";
-  for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + Quote(v[i]);
-  return out + "]";
-}
-
 }  // namespace
-
-std::string_view DiffusionName(Diffusion d) {
-  switch (d) {
-    case Diffusion::kPlain:
-      return "plain";
-    case Diffusion::kVariance:
-      return "variance";
-    case Diffusion::kCovariance:
-      return "covariance";
-  }
-  return "?";
-}
 
 std::vector<PartitionDef> ParsePartitions(std::string_view text, const std::string& source) {
   Reader r(source);
@@ -456,7 +296,7 @@ std::vector<PartitionDef> ParsePartitions(std::string_view text, const std::stri
 }
 
 // `base = "NAME"` (a built-in strategy) or `base = "FILE.toml"` (relative to `base_dir`): the
-// strategy is that one with this file's keys on top. Top-level tables ([motion], [refine],
+// strategy is that one with this file's keys on top. Top-level tables ([motion], [polish],
 // [schedule], ...) merge key by key, anything else (the [[stage]] list, a value) replaces the
 // base's. The base's relative partitions file resolves where the base lives, unless this file
 // names its own. One level: a base may not have a base.
@@ -503,18 +343,30 @@ toml::table MergeBase(const Reader& r, toml::table root, std::filesystem::path& 
   return base;
 }
 
-StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
-                             const std::filesystem::path& base_dir_in) {
-  Reader r(source);
-  std::filesystem::path base_dir = base_dir_in;
-  const toml::table root = MergeBase(r, ParseText(text, source), base_dir);
-  r.CheckKeys(root, "",
-              {"strategy", "partitions", "partition", "estimate", "budget", "motion", "refine",
-               "restart", "retry", "weights", "schedule", "stage"});
-  StrategyConfig c;
-  c.source = source;
-  if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
+namespace {
 
+// Keys of the older format, before the additions to the thesis got their own sections: refused
+// with their new names rather than read or ignored.
+void RefuseOldKeys(const Reader& r, const toml::table& root) {
+  if (const toml::node* n = root.get("refine"))
+    r.Fail("refine", n, "[refine] is now [polish] (same keys); rename the section");
+  const toml::node* motion = root.get("motion");
+  if (motion == nullptr || !motion->is_table()) return;
+  const toml::table& t = *motion->as_table();
+  for (const auto& [key, moved] : {std::pair{"velocity_damping", "[prediction] velocity_damping"},
+                                   {"wide_fraction", "[mixture] fraction"},
+                                   {"wide_sigma_scale", "[mixture] sigma_scale"}})
+    if (const toml::node* v = t.get(key))
+      r.Fail(std::string("motion.") + key, v,
+             std::string("moved: [motion] ") + key + " is now " + moved);
+}
+
+// The sampler's keys: partitions, estimate, [motion], [weights], [schedule.*], [[stage]]. Tells
+// `r` the partition names, which the sections' tables by name may use.
+SamplerConfig ReadSampler(Reader& r, const toml::table& root,
+                          const std::filesystem::path& base_dir) {
+  const std::string& source = r.source();
+  SamplerConfig c;
   const toml::node* pfile = root.get("partitions");
   const toml::node* pinline = root.get("partition");
   if (pfile != nullptr && pinline != nullptr)
@@ -542,159 +394,27 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     }
   }
 
+  std::vector<std::string> partition_names;
+  for (const PartitionDef& d : c.partitions) partition_names.push_back(d.name);
+  r.SetPartitionNames(std::move(partition_names));
+
   if (const toml::node* n = root.get("estimate")) {
     const std::string e = r.String(*n, "estimate");
     if (e == "mean")
-      c.estimate = StrategyConfig::Estimate::kMean;
+      c.estimate = SamplerConfig::Estimate::kMean;
     else if (e == "best")
-      c.estimate = StrategyConfig::Estimate::kBest;
+      c.estimate = SamplerConfig::Estimate::kBest;
     else
       r.Fail("estimate", n, "expected \"mean\" or \"best\"");
   }
-  if (const toml::node* n = root.get("budget")) {
-    const std::int64_t b = r.Integer(*n, "budget");
-    if (b < 0) r.Fail("budget", n, "must not be negative");
-    c.budget = static_cast<int>(std::min<std::int64_t>(b, 100000000));
-  }
   if (const toml::node* n = root.get("motion")) {
     const toml::table& t = r.Table(*n, "motion");
-    r.CheckKeys(t, "motion",
-                {"cap_deg", "translation_cap_mm", "velocity_damping", "sigma_scale",
-                 "wide_fraction", "wide_sigma_scale"});
+    r.CheckKeys(t, "motion", {"cap_deg", "translation_cap_mm", "sigma_scale"});
     if (const toml::node* v = t.get("cap_deg")) c.cap_deg = r.PositiveNumber(*v, "motion.cap_deg");
     if (const toml::node* v = t.get("translation_cap_mm"))
       c.translation_cap_mm = r.PositiveNumber(*v, "motion.translation_cap_mm");
-    if (const toml::node* v = t.get("velocity_damping")) {
-      auto damping = [&](const toml::node& n, const std::string& key) {
-        const double a = r.Number(n, key);
-        if (!(a >= 0 && a <= 1))
-          r.Fail(key, &n, "must lie in [0, 1] (got " + Reader::Format(a) + ")");
-        return a;
-      };
-      if (v->is_table()) {
-        for (auto&& [k, a] : *v->as_table())
-          c.velocity_damping[std::string(k.str())] =
-              damping(a, "motion.velocity_damping." + std::string(k.str()));
-      } else {
-        c.velocity_damping["*"] = damping(*v, "motion.velocity_damping");
-      }
-    }
-    if (const toml::node* v = t.get("sigma_scale")) {
-      for (auto&& [k, f] : r.Table(*v, "motion.sigma_scale")) {
-        const std::string key = "motion.sigma_scale." + std::string(k.str());
-        c.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
-      }
-    }
-    if (const toml::node* v = t.get("wide_fraction")) {
-      const double f = r.Number(*v, "motion.wide_fraction");
-      if (!(f >= 0 && f < 1))
-        r.Fail("motion.wide_fraction", v, "must lie in [0, 1) (got " + Reader::Format(f) + ")");
-      c.wide_fraction = f;
-    }
-    if (const toml::node* v = t.get("wide_sigma_scale")) {
-      for (auto&& [k, f] : r.Table(*v, "motion.wide_sigma_scale")) {
-        const std::string key = "motion.wide_sigma_scale." + std::string(k.str());
-        c.wide_sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
-      }
-    }
-    if (c.wide_fraction > 0 && c.wide_sigma_scale.empty())
-      r.Fail("motion.wide_sigma_scale", n,
-             "a table of factors is needed when motion.wide_fraction is above 0");
-  }
-  if (const toml::node* n = root.get("refine")) {
-    const toml::table& t = r.Table(*n, "refine");
-    r.CheckKeys(t, "refine",
-                {"evaluations", "step", "carry", "starts", "directions", "direction_step"});
-    if (const toml::node* v = t.get("evaluations")) {
-      const std::int64_t e = r.Integer(*v, "refine.evaluations");
-      if (e < 0 || e > 1000000) r.Fail("refine.evaluations", v, "must lie in [0, 1000000]");
-      c.refine_evaluations = static_cast<int>(e);
-    }
-    if (const toml::node* v = t.get("step")) c.refine_step = r.PositiveNumber(*v, "refine.step");
-    if (const toml::node* v = t.get("carry")) c.refine_carry = r.Bool(*v, "refine.carry");
-    if (const toml::node* v = t.get("starts")) {
-      const std::vector<std::string> names = r.Strings(*v, "refine.starts");
-      if (names.empty()) r.Fail("refine.starts", v, "needs at least one start");
-      c.refine_starts.clear();
-      for (const std::string& name : names) {
-        using Start = StrategyConfig::RefineStart;
-        Start start = Start::kMean;
-        if (name == "best")
-          start = Start::kBest;
-        else if (name == "previous")
-          start = Start::kPrevious;
-        else if (name != "mean")
-          r.Fail("refine.starts", v,
-                 "expected \"mean\", \"best\" or \"previous\", got '" + name + "'");
-        if (std::find(c.refine_starts.begin(), c.refine_starts.end(), start) !=
-            c.refine_starts.end())
-          r.Fail("refine.starts", v, "'" + name + "' appears twice");
-        c.refine_starts.push_back(start);
-      }
-    }
-    if (const toml::node* v = t.get("directions")) {
-      const std::int64_t d = r.Integer(*v, "refine.directions");
-      if (d < 0 || d > 1000) r.Fail("refine.directions", v, "must lie in [0, 1000]");
-      c.refine_directions = static_cast<int>(d);
-    }
-    if (const toml::node* v = t.get("direction_step"))
-      c.refine_direction_step = r.PositiveNumber(*v, "refine.direction_step");
-  }
-  if (const toml::node* n = root.get("restart")) {
-    const toml::table& t = r.Table(*n, "restart");
-    r.CheckKeys(t, "restart", {"samples", "keep", "evaluations", "step", "groups"});
-    auto integer = [&](const char* name, int lo, int hi, int& out) {
-      if (const toml::node* v = t.get(name)) {
-        const std::string key = std::string("restart.") + name;
-        const std::int64_t e = r.Integer(*v, key);
-        if (e < lo || e > hi)
-          r.Fail(key, v, "must lie in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-        out = static_cast<int>(e);
-      }
-    };
-    integer("samples", 0, 1000000, c.restart.samples);
-    integer("keep", 1, 1000, c.restart.keep);
-    integer("evaluations", 0, 1000000, c.restart.evaluations);
-    if (const toml::node* v = t.get("step")) c.restart.step = r.PositiveNumber(*v, "restart.step");
-    if (const toml::node* v = t.get("groups")) {
-      const toml::array& groups = r.Array(*v, "restart.groups");
-      for (size_t i = 0; i < groups.size(); ++i) {
-        const std::string key = "restart.groups[" + std::to_string(i) + "]";
-        std::vector<std::string> steps = r.Strings(groups[i], key);
-        if (steps.empty()) r.Fail(key, &groups[i], "needs at least one partition");
-        for (size_t j = 0; j < steps.size(); ++j) {  // normalise "a+b" to "a + b"
-          const std::vector<std::string> names =
-              SplitPartitions(r, steps[j], &groups[i], key + "[" + std::to_string(j) + "]");
-          steps[j].clear();
-          for (const std::string& name : names) steps[j] += (steps[j].empty() ? "" : " + ") + name;
-        }
-        c.restart.groups.push_back(std::move(steps));
-      }
-    }
-    if (c.restart.samples > 0 && c.restart.groups.empty())
-      r.Fail("restart.groups", n, "missing (samples > 0 needs groups of partitions)");
-  }
-  if (const toml::node* n = root.get("retry")) {
-    const toml::table& t = r.Table(*n, "retry");
-    r.CheckKeys(t, "retry", {"error_ratio", "frames", "sigma_scale"});
-    if (const toml::node* v = t.get("error_ratio")) {
-      const double ratio = r.Number(*v, "retry.error_ratio");
-      if (!(ratio == 0 || (ratio >= 1 && std::isfinite(ratio))))
-        r.Fail("retry.error_ratio", v,
-               "must be 0 (no retries) or at least 1 (got " + Reader::Format(ratio) + ")");
-      c.retry.error_ratio = ratio;
-    }
-    if (const toml::node* v = t.get("frames")) {
-      const std::int64_t f = r.Integer(*v, "retry.frames");
-      if (f < 1 || f > 1000) r.Fail("retry.frames", v, "must lie in [1, 1000]");
-      c.retry.frames = static_cast<int>(f);
-    }
-    if (const toml::node* v = t.get("sigma_scale")) {
-      for (auto&& [k, f] : r.Table(*v, "retry.sigma_scale")) {
-        const std::string key = "retry.sigma_scale." + std::string(k.str());
-        c.retry.sigma_scale[std::string(k.str())] = r.PositiveNumber(f, key);
-      }
-    }
+    if (const toml::node* v = t.get("sigma_scale"))
+      c.sigma_scale = r.Factors(*v, "motion.sigma_scale");
   }
   if (const toml::node* n = root.get("weights")) {
     const toml::table& t = r.Table(*n, "weights");
@@ -731,36 +451,45 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
     c.stages.push_back(ReadStage(r, r.Table(arr[i], key), key));
   }
   ValidateStages(r, root, c);
-  // Names in [motion] and schedule sigma_scale tables: a partition or a parameter ("*": every
-  // parameter, damping only).
-  auto check_names = [&](const std::map<std::string, double>& table, const std::string& key,
-                         bool star, const toml::node* where) {
-    for (const auto& [name, value] : table) {
-      bool known = KnownParameter(name) || (star && name == "*");
-      for (const PartitionDef& d : c.partitions) known |= d.name == name;
-      if (!known) r.Fail(key + "." + name, where, "unknown partition or parameter '" + name + "'");
-    }
-  };
-  check_names(c.velocity_damping, "motion.velocity_damping", true, root.get("motion"));
-  check_names(c.sigma_scale, "motion.sigma_scale", false, root.get("motion"));
-  check_names(c.wide_sigma_scale, "motion.wide_sigma_scale", false, root.get("motion"));
-  check_names(c.retry.sigma_scale, "retry.sigma_scale", false, root.get("retry"));
-  for (const auto& [name, schedule] : c.schedules)
-    check_names(schedule.sigma_scale, "schedule." + name + ".sigma_scale", false,
-                root["schedule"][name].node());
-  // Restart steps: partitions or single parameters, joined by '+'.
-  for (size_t i = 0; i < c.restart.groups.size(); ++i)
-    for (size_t j = 0; j < c.restart.groups[i].size(); ++j) {
-      const std::string key =
-          "restart.groups[" + std::to_string(i) + "][" + std::to_string(j) + "]";
-      for (const std::string& name :
-           SplitPartitions(r, c.restart.groups[i][j], root.get("restart"), key)) {
-        bool known = KnownParameter(name);
-        for (const PartitionDef& d : c.partitions) known |= d.name == name;
-        if (!known)
-          r.Fail(key, root.get("restart"), "unknown partition or parameter '" + name + "'");
-      }
-    }
+  return c;
+}
+
+}  // namespace
+
+StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
+                             const std::filesystem::path& base_dir_in) {
+  Reader r(source);
+  std::filesystem::path base_dir = base_dir_in;
+  toml::table own = ParseText(text, source);
+  RefuseOldKeys(r, own);  // before the merge, which loses the lines
+  const toml::table root = MergeBase(r, std::move(own), base_dir);
+  RefuseOldKeys(r, root);  // a base file of the older format
+  r.CheckKeys(root, "",
+              {"strategy", "partitions", "partition", "estimate", "budget", "motion", "weights",
+               "schedule", "stage", "prediction", "mixture", "polish", "restart", "retry"});
+  StrategyConfig c;
+  c.source = source;
+  if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
+  if (const toml::node* n = root.get("budget")) {
+    const std::int64_t b = r.Integer(*n, "budget");
+    if (b < 0) r.Fail("budget", n, "must not be negative");
+    c.budget = static_cast<int>(std::min<std::int64_t>(b, 100000000));
+  }
+
+  // The thesis's sampler.
+  c.sampler = ReadSampler(r, root, base_dir);
+
+  // The additions, each in its own section.
+  if (const toml::node* n = root.get("prediction"))
+    c.prediction = ReadPredictionSection(r, config::Section(r, *n, "prediction"));
+  if (const toml::node* n = root.get("mixture"))
+    c.mixture = ReadMixtureSection(r, config::Section(r, *n, "mixture"));
+  if (const toml::node* n = root.get("polish"))
+    c.polish = ReadPolishSection(r, config::Section(r, *n, "polish"));
+  if (const toml::node* n = root.get("restart"))
+    c.restart = ReadRestartSection(r, config::Section(r, *n, "restart"));
+  if (const toml::node* n = root.get("retry"))
+    c.retry = ReadRetrySection(r, config::Section(r, *n, "retry"));
   return c;
 }
 
@@ -815,85 +544,58 @@ StrategyConfig BuiltinStrategy(std::string_view name) {
   return ParseStrategy(text, "builtin:" + file, {});
 }
 
-std::string StartNames(const StrategyConfig& c) {
-  std::vector<std::string> names;
-  for (const StrategyConfig::RefineStart s : c.refine_starts)
-    names.push_back(s == StrategyConfig::RefineStart::kMean   ? "mean"
-                    : s == StrategyConfig::RefineStart::kBest ? "best"
-                                                              : "previous");
-  return Names(names);
-}
-
 std::string ToToml(const StrategyConfig& c) {
+  using config::Format;
+  using config::Names;
+  using config::Quote;
+  const SamplerConfig& sc = c.sampler;
   std::ostringstream o;
   o << "# " << (c.strategy.empty() ? "strategy" : c.strategy) << ", written by umbra from "
     << c.source << "\n";
   o << "strategy = " << Quote(c.strategy) << "\n";
-  o << "estimate = " << Quote(c.estimate == StrategyConfig::Estimate::kMean ? "mean" : "best")
+  o << "estimate = " << Quote(sc.estimate == SamplerConfig::Estimate::kMean ? "mean" : "best")
     << "\n";
   o << "budget = " << c.budget << "\n\n";
-  o << "[motion]\ncap_deg = " << Reader::Format(c.cap_deg)
-    << "\ntranslation_cap_mm = " << Reader::Format(c.translation_cap_mm) << "\n";
-  if (c.wide_fraction > 0) o << "wide_fraction = " << Reader::Format(c.wide_fraction) << "\n";
-  for (const auto& [key, table] : {std::pair{"velocity_damping", &c.velocity_damping},
-                                   {"sigma_scale", &c.sigma_scale},
-                                   {"wide_sigma_scale", &c.wide_sigma_scale}}) {
-    if (!table->empty()) o << key << " = " << InlineTable(*table) << "\n";
-  }
+  o << "[motion]\ncap_deg = " << Format(sc.cap_deg)
+    << "\ntranslation_cap_mm = " << Format(sc.translation_cap_mm) << "\n";
+  if (!sc.sigma_scale.empty()) o << "sigma_scale = " << config::InlineTable(sc.sigma_scale) << "\n";
   o << "\n";
-  if (c.refine_evaluations > 0)
-    o << "[refine]\nevaluations = " << c.refine_evaluations
-      << "\nstep = " << Reader::Format(c.refine_step)
-      << "\ncarry = " << (c.refine_carry ? "true" : "false") << "\nstarts = " << StartNames(c)
-      << "\ndirections = " << c.refine_directions
-      << "\ndirection_step = " << Reader::Format(c.refine_direction_step) << "\n\n";
-  if (c.restart.samples > 0) {
-    o << "[restart]\nsamples = " << c.restart.samples << "\nkeep = " << c.restart.keep
-      << "\nevaluations = " << c.restart.evaluations
-      << "\nstep = " << Reader::Format(c.restart.step) << "\ngroups = [";
-    for (size_t i = 0; i < c.restart.groups.size(); ++i)
-      o << (i ? ", " : "") << Names(c.restart.groups[i]);
-    o << "]\n\n";
-  }
-  if (c.retry != StrategyConfig::Retry{}) {
-    o << "[retry]\nerror_ratio = " << Reader::Format(c.retry.error_ratio)
-      << "\nframes = " << c.retry.frames << "\n";
-    if (!c.retry.sigma_scale.empty())
-      o << "sigma_scale = " << InlineTable(c.retry.sigma_scale) << "\n";
-    o << "\n";
-  }
+  WritePredictionSection(o, c.prediction);
+  WriteMixtureSection(o, c.mixture);
+  WritePolishSection(o, c.polish);
+  WriteRestartSection(o, c.restart);
+  WriteRetrySection(o, c.retry);
   o << "[weights]\n";
-  if (c.merge_weights.kind == WeightFunction::Kind::kPower)
-    o << "function = \"power\"\nbeta = " << Reader::Format(c.merge_weights.beta) << "\n\n";
+  if (sc.merge_weights.kind == WeightFunction::Kind::kPower)
+    o << "function = \"power\"\nbeta = " << Format(sc.merge_weights.beta) << "\n\n";
   else
-    o << "function = \"ab\"\na = " << Reader::Format(c.merge_weights.a)
-      << "\nb = " << Reader::Format(c.merge_weights.b) << "\n\n";
-  for (const PartitionDef& p : c.partitions) {
+    o << "function = \"ab\"\na = " << Format(sc.merge_weights.a)
+      << "\nb = " << Format(sc.merge_weights.b) << "\n\n";
+  for (const PartitionDef& p : sc.partitions) {
     o << "[[partition]]\nname = " << Quote(p.name) << "\nparameters = " << Names(p.parameters)
       << "\n";
     if (!p.parts.empty()) o << "parts = " << Names(p.parts) << "\n";
     o << "\n";
   }
-  for (const auto& [name, s] : c.schedules) {
+  for (const auto& [name, s] : sc.schedules) {
     o << "[schedule." << Quote(name) << "]\n";
     if (s.adaptive)
-      o << "adaptive = true\nr = " << Reader::Format(s.r)
-        << "\nparticles_per_dof = " << Reader::Format(s.particles_per_dof)
+      o << "adaptive = true\nr = " << Format(s.r)
+        << "\nparticles_per_dof = " << Format(s.particles_per_dof)
         << "\nmin_particles = " << s.min_particles << "\n";
     else
-      o << "layers = " << s.layers << "\nalpha = " << Numbers(s.alpha) << "\n";
+      o << "layers = " << s.layers << "\nalpha = " << config::Numbers(s.alpha) << "\n";
     if (s.weight == WeightFunction::Kind::kAB)
-      o << "weight = \"ab\"\na = " << Reader::Format(s.a) << "\nb = " << Reader::Format(s.b)
-        << "\n";
+      o << "weight = \"ab\"\na = " << Format(s.a) << "\nb = " << Format(s.b) << "\n";
     else if (!s.survival.empty())
-      o << "survival = " << Numbers(s.survival) << "\n";
+      o << "survival = " << config::Numbers(s.survival) << "\n";
     else
-      o << "beta = " << Numbers(s.beta) << "\n";
+      o << "beta = " << config::Numbers(s.beta) << "\n";
     o << "diffusion = " << Quote(std::string(DiffusionName(s.diffusion))) << "\n";
-    if (!s.sigma_scale.empty()) o << "sigma_scale = " << InlineTable(s.sigma_scale) << "\n";
+    if (!s.sigma_scale.empty()) o << "sigma_scale = " << config::InlineTable(s.sigma_scale) << "\n";
     o << "\n";
   }
-  for (const StageDef& st : c.stages) {
+  for (const StageDef& st : sc.stages) {
     o << "[[stage]]\nname = " << Quote(st.name) << "\n";
     if (st.particles > 0) o << "particles = " << st.particles << "\n";
     if (!st.schedule.empty()) o << "schedule = " << Quote(st.schedule) << "\n";

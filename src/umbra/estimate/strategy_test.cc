@@ -30,28 +30,24 @@ std::string Read(const fs::path& p) {
   return s.str();
 }
 
+// Equal configurations, but for where they came from (source, partitions_source).
 void ExpectSame(const StrategyConfig& a, const StrategyConfig& b) {
   EXPECT_EQ(a.strategy, b.strategy);
-  EXPECT_EQ(a.partitions, b.partitions);
-  EXPECT_EQ(a.cap_deg, b.cap_deg);
-  EXPECT_EQ(a.translation_cap_mm, b.translation_cap_mm);
-  EXPECT_EQ(a.velocity_damping, b.velocity_damping);
-  EXPECT_EQ(a.sigma_scale, b.sigma_scale);
-  EXPECT_EQ(a.wide_fraction, b.wide_fraction);
-  EXPECT_EQ(a.wide_sigma_scale, b.wide_sigma_scale);
-  EXPECT_EQ(a.estimate, b.estimate);
-  EXPECT_EQ(a.refine_evaluations, b.refine_evaluations);
-  EXPECT_EQ(a.refine_step, b.refine_step);
-  EXPECT_EQ(a.refine_carry, b.refine_carry);
-  EXPECT_EQ(a.refine_starts, b.refine_starts);
-  EXPECT_EQ(a.refine_directions, b.refine_directions);
-  EXPECT_EQ(a.refine_direction_step, b.refine_direction_step);
+  EXPECT_EQ(a.budget, b.budget);
+  const SamplerConfig &sa = a.sampler, &sb = b.sampler;
+  EXPECT_EQ(sa.partitions, sb.partitions);
+  EXPECT_EQ(sa.cap_deg, sb.cap_deg);
+  EXPECT_EQ(sa.translation_cap_mm, sb.translation_cap_mm);
+  EXPECT_EQ(sa.sigma_scale, sb.sigma_scale);
+  EXPECT_EQ(sa.estimate, sb.estimate);
+  EXPECT_EQ(sa.merge_weights, sb.merge_weights);
+  EXPECT_EQ(sa.schedules, sb.schedules);
+  EXPECT_EQ(sa.stages, sb.stages);
+  EXPECT_EQ(a.prediction, b.prediction);
+  EXPECT_EQ(a.mixture, b.mixture);
+  EXPECT_EQ(a.polish, b.polish);
   EXPECT_EQ(a.restart, b.restart);
   EXPECT_EQ(a.retry, b.retry);
-  EXPECT_EQ(a.merge_weights, b.merge_weights);
-  EXPECT_EQ(a.budget, b.budget);
-  EXPECT_EQ(a.schedules, b.schedules);
-  EXPECT_EQ(a.stages, b.stages);
 }
 
 TEST(Strategy, BuiltinFilesAreTheShippedFiles) {
@@ -73,8 +69,8 @@ TEST(Strategy, BuiltinFilesAreTheShippedFiles) {
   // Partition files are no strategies.
   for (const std::string& name : BuiltinStrategyNames()) EXPECT_NE(name.rfind("partitions", 0), 0u);
   const StrategyConfig bihs = BuiltinStrategy("bihs");
-  EXPECT_EQ(bihs.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
-  for (const PartitionDef& d : bihs.partitions) {
+  EXPECT_EQ(bihs.sampler.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
+  for (const PartitionDef& d : bihs.sampler.partitions) {
     if (d.name == "upper_arm_left") {
       EXPECT_THAT(d.parameters, ElementsAre("SBL.rt", "SBL.rn", "SBL.rb", "OAL.rn", "OAL.rb"));
     }
@@ -93,46 +89,56 @@ TEST(Strategy, RoundTripThroughToml) {
   }
 }
 
-TEST(Strategy, MotionTablesRoundTrip) {
+TEST(Strategy, MotionTablesAndTheAdditionsRoundTrip) {
   StrategyConfig c = BuiltinStrategy("apf");
   const std::string text = ToToml(c);
-  const std::string motion =
-      "[motion]\nvelocity_damping = 0.25\nsigma_scale = { lower_torso = 2, \"BEC.rt\" = 3 }\n"
-      "wide_fraction = 0.2\nwide_sigma_scale = { \"BEC.rn\" = 6 }\n";
+  const std::string tables =
+      "[motion]\nsigma_scale = { lower_torso = 2, \"BEC.rt\" = 3 }\n"
+      "[prediction]\nvelocity_damping = 0.25\n"
+      "[mixture]\nfraction = 0.2\nsigma_scale = { \"BEC.rn\" = 6 }\n";
   const std::string with =
-      text.substr(0, text.find("[motion]")) + motion + text.substr(text.find("[weights]"));
+      text.substr(0, text.find("[motion]")) + tables + text.substr(text.find("[weights]"));
   const StrategyConfig back = ParseStrategy(with, "motion.toml", {});
-  EXPECT_EQ(back.velocity_damping, (std::map<std::string, double>{{"*", 0.25}}));
-  EXPECT_EQ(back.sigma_scale,
+  EXPECT_EQ(back.sampler.sigma_scale,
             (std::map<std::string, double>{{"lower_torso", 2.0}, {"BEC.rt", 3.0}}));
-  EXPECT_EQ(back.wide_fraction, 0.2);
-  EXPECT_EQ(back.wide_sigma_scale, (std::map<std::string, double>{{"BEC.rn", 6.0}}));
+  EXPECT_EQ(back.sampler.cap_deg, 12.5);  // the default, [motion] gave only sigma_scale
+  EXPECT_EQ(back.prediction.velocity_damping, (std::map<std::string, double>{{"*", 0.25}}));
+  EXPECT_EQ(back.mixture.fraction, 0.2);
+  EXPECT_EQ(back.mixture.sigma_scale, (std::map<std::string, double>{{"BEC.rn", 6.0}}));
   ExpectSame(back, ParseStrategy(ToToml(back), "again", {}));
-  // A schedule's own factors and a retry round-trip too.
+  // A schedule's own factors, a polish, restarts and a retry round-trip too.
   StrategyConfig wide = back;
   wide.retry = {1.25, 7, {{"lower_torso", 2.0}, {"BEC.rn", 6.0}}};
-  wide.schedules.begin()->second.sigma_scale = {{"lower_torso", 4.0}, {"BEC.rb", 2.5}};
+  wide.polish = {300, 0.5, false, {PolishConfig::Start::kPrevious}, 3, 1.5};
+  wide.restart = {10, 2, 30, 0.5, {{"upper_arm_left", "lower_arm_left"}, {"LS.qb + US.qb"}}};
+  wide.sampler.schedules.begin()->second.sigma_scale = {{"lower_torso", 4.0}, {"BEC.rb", 2.5}};
   ExpectSame(wide, ParseStrategy(ToToml(wide), "wide", {}));
   const StrategyConfig table =
       ParseStrategy(text.substr(0, text.find("[motion]")) +
-                        "[motion]\nvelocity_damping = { \"*\" = 0.1, lower_torso = 0.9 }\n" +
+                        "[prediction]\nvelocity_damping = { \"*\" = 0.1, lower_torso = 0.9 }\n" +
                         text.substr(text.find("[weights]")),
                     "table.toml", {});
-  EXPECT_EQ(table.velocity_damping,
+  EXPECT_EQ(table.prediction.velocity_damping,
             (std::map<std::string, double>{{"*", 0.1}, {"lower_torso", 0.9}}));
 }
 
 TEST(Strategy, BihsPolishesFromThreeStartsAndRestartsEveryLimb) {
-  using Start = StrategyConfig::RefineStart;
+  using Start = PolishConfig::Start;
   const StrategyConfig c = BuiltinStrategy("bihs");
-  EXPECT_THAT(c.refine_starts, ElementsAre(Start::kMean, Start::kBest, Start::kPrevious));
+  EXPECT_EQ(c.polish.evaluations, 2000);
+  EXPECT_THAT(c.polish.starts, ElementsAre(Start::kMean, Start::kBest, Start::kPrevious));
   EXPECT_EQ(c.restart.samples, 200);
   ASSERT_EQ(c.restart.groups.size(), 4u);
   EXPECT_THAT(c.restart.groups[0], ElementsAre("upper_arm_left", "lower_arm_left"));
-  // The thesis's strategies have neither.
-  for (const char* bare : {"sir", "apf", "ps", "ihs"}) {
-    EXPECT_EQ(BuiltinStrategy(bare).restart.samples, 0) << bare;
-    EXPECT_THAT(BuiltinStrategy(bare).refine_starts, ElementsAre(Start::kMean)) << bare;
+  // The thesis's strategies have none of the additions.
+  for (const char* bare : {"sir", "apf", "apf_vsd", "apf_csd", "ps", "ihs", "bihs_adaptive"}) {
+    SCOPED_TRACE(bare);
+    const StrategyConfig t = BuiltinStrategy(bare);
+    EXPECT_EQ(t.prediction, PredictionConfig{});
+    EXPECT_EQ(t.mixture, MixtureConfig{});
+    EXPECT_EQ(t.polish, PolishConfig{});
+    EXPECT_EQ(t.restart, RestartConfig{});
+    EXPECT_EQ(t.retry, RetryConfig{});
   }
   // A step of single parameters and partitions, written without spaces, reads back normalised.
   const std::string text = ToToml(c);
@@ -145,7 +151,7 @@ TEST(Strategy, BihsPolishesFromThreeStartsAndRestartsEveryLimb) {
 }
 
 TEST(Strategy, BihsHasTheThreeStepsOfFig414) {
-  const StrategyConfig c = BuiltinStrategy("bihs");
+  const SamplerConfig c = BuiltinStrategy("bihs").sampler;
   ASSERT_EQ(c.stages.size(), 3u);
   ASSERT_EQ(c.stages[0].sequences.size(), 1u);
   EXPECT_THAT(c.stages[0].sequences[0][0].partitions, ElementsAre("*"));
@@ -210,29 +216,30 @@ sequences = [["lower_torso + upper_torso", { partitions = ["head"], schedule = "
 )",
                                          "inline", {});
   EXPECT_EQ(c.strategy, "custom");
-  EXPECT_EQ(c.estimate, StrategyConfig::Estimate::kBest);
   EXPECT_EQ(c.budget, 5000);
-  EXPECT_EQ(c.cap_deg, 10.0);
-  EXPECT_EQ(c.merge_weights, WeightFunction::AB(16, 8));
-  EXPECT_EQ(c.partitions_source, "builtin:partitions.toml");
-  EXPECT_EQ(c.partitions.size(), 11u);
-  const Schedule& a = c.schedules.at("a");
+  const SamplerConfig& sc = c.sampler;
+  EXPECT_EQ(sc.estimate, SamplerConfig::Estimate::kBest);
+  EXPECT_EQ(sc.cap_deg, 10.0);
+  EXPECT_EQ(sc.merge_weights, WeightFunction::AB(16, 8));
+  EXPECT_EQ(sc.partitions_source, "builtin:partitions.toml");
+  EXPECT_EQ(sc.partitions.size(), 11u);
+  const Schedule& a = sc.schedules.at("a");
   EXPECT_THAT(a.alpha, ElementsAre(0.5, 0.5, 0.5));
   EXPECT_THAT(a.beta, ElementsAre(8, 8, 8));
   EXPECT_EQ(a.diffusion, Diffusion::kPlain);
-  const Schedule& b = c.schedules.at("b");
+  const Schedule& b = sc.schedules.at("b");
   EXPECT_THAT(b.alpha, ElementsAre(1.0, 0.5));  // default: first layer with the motion model
   EXPECT_THAT(b.survival, ElementsAre(0.5, 0.25));
   EXPECT_TRUE(b.beta.empty());
   EXPECT_EQ(b.diffusion, Diffusion::kVariance);
-  EXPECT_EQ(c.schedules.at("c").weight, WeightFunction::Kind::kAB);
-  const Schedule& d = c.schedules.at("d");
+  EXPECT_EQ(sc.schedules.at("c").weight, WeightFunction::Kind::kAB);
+  const Schedule& d = sc.schedules.at("d");
   EXPECT_TRUE(d.adaptive);
   EXPECT_EQ(d.r, 0.1);
   EXPECT_EQ(d.min_particles, 20);
   EXPECT_EQ(d.particles_per_dof, 20.0);
-  ASSERT_EQ(c.stages.size(), 1u);
-  const auto& seq = c.stages[0].sequences[0];
+  ASSERT_EQ(sc.stages.size(), 1u);
+  const auto& seq = sc.stages[0].sequences[0];
   ASSERT_EQ(seq.size(), 2u);
   EXPECT_THAT(seq[0].partitions, ElementsAre("lower_torso", "upper_torso"));
   EXPECT_EQ(seq[0].schedule, "");
@@ -258,7 +265,7 @@ particles = 10
 schedule = "s"
 sequences = [["everything_but_legs"]]
 )";
-  const StrategyConfig c = LoadStrategy(dir / "s.toml");
+  const SamplerConfig c = LoadStrategy(dir / "s.toml").sampler;
   ASSERT_EQ(c.partitions.size(), 1u);
   EXPECT_EQ(c.partitions[0].name, "everything_but_legs");
   EXPECT_THAT(c.partitions[0].parts, ElementsAre("BEC"));
@@ -279,9 +286,9 @@ TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
   StrategyConfig turns = BuiltinStrategy("bihs_turns");
   const StrategyConfig bihs = BuiltinStrategy("bihs");
   EXPECT_EQ(turns.strategy, "bihs_turns");
-  EXPECT_EQ(turns.sigma_scale,
+  EXPECT_EQ(turns.sampler.sigma_scale,
             (std::map<std::string, double>{{"BEC.rt", 6.0}, {"BEC.rn", 6.0}, {"BEC.rb", 3.0}}));
-  EXPECT_EQ(turns.partitions_source, bihs.partitions_source);
+  EXPECT_EQ(turns.sampler.partitions_source, bihs.sampler.partitions_source);
   EXPECT_EQ(bihs.retry.error_ratio, 1.0);
   EXPECT_EQ(bihs.retry.frames, 40);
   // bihs_everyday is BIHS with three times the restart samples, everything else the base's.
@@ -293,19 +300,19 @@ TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
   EXPECT_EQ(turns.retry.error_ratio, 0.0);
   EXPECT_EQ(turns.retry.sigma_scale, bihs.retry.sigma_scale);
   turns.strategy = bihs.strategy;
-  turns.sigma_scale = bihs.sigma_scale;
+  turns.sampler.sigma_scale = bihs.sampler.sigma_scale;
   turns.retry.error_ratio = bihs.retry.error_ratio;
   ExpectSame(turns, bihs);
 
   // A user's file on a built-in base: the base's partitions stay built in; a file base's
   // partitions resolve next to that file; a [[stage]] list replaces the base's.
   const fs::path dir = testing::ScratchDir("estimate_strategy_base");
-  std::ofstream(dir / "mine.toml") << "base = \"bihs\"\n[refine]\nevaluations = 10\n";
+  std::ofstream(dir / "mine.toml") << "base = \"bihs\"\n[polish]\nevaluations = 10\n";
   const StrategyConfig mine = LoadStrategy(dir / "mine.toml");
-  EXPECT_EQ(mine.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
-  EXPECT_EQ(mine.refine_evaluations, 10);
-  EXPECT_EQ(mine.refine_starts, bihs.refine_starts);
-  EXPECT_EQ(mine.stages, bihs.stages);
+  EXPECT_EQ(mine.sampler.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
+  EXPECT_EQ(mine.polish.evaluations, 10);
+  EXPECT_EQ(mine.polish.starts, bihs.polish.starts);
+  EXPECT_EQ(mine.sampler.stages, bihs.sampler.stages);
   fs::create_directories(dir / "sub");
   std::ofstream(dir / "sub" / "parts.toml")
       << "[[partition]]\nname = \"all\"\nparameters = [\"BEC.x\"]\n";
@@ -315,7 +322,7 @@ TEST(Strategy, ABaseStrategyIsMergedTableByTable) {
   std::ofstream(dir / "derived.toml")
       << "base = \"sub/base.toml\"\n[schedule.t]\nlayers = 2\nbeta = [4, 8]\n"
          "[[stage]]\nparticles = 20\nschedule = \"t\"\nsequences = [[\"all\"]]\n";
-  const StrategyConfig derived = LoadStrategy(dir / "derived.toml");
+  const SamplerConfig derived = LoadStrategy(dir / "derived.toml").sampler;
   EXPECT_EQ(derived.partitions_source, (dir / "sub" / "parts.toml").string());
   EXPECT_EQ(derived.schedules.size(), 2u);  // s from the base, t from the file
   ASSERT_EQ(derived.stages.size(), 1u);

@@ -89,7 +89,7 @@ RunResult TrackAndScore(const std::string& experiment, const std::string& clip,
   t.seed = o.seed;
   t.threads = o.threads;
   t.budget = o.budget;
-  t.refine = false;  // the thesis's strategies as they are, at equal budgets
+  t.thesis_only = true;  // the thesis's strategies as they are, at equal budgets
   const auto summary = track::Track(capture, out, t);
   const auto s = eval::CompareJointTracks(
       io::ReadJointTrack(rec.truth_joints), io::ReadJointTrack(out / "joints.csv"),

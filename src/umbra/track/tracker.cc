@@ -38,7 +38,7 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   j["frames"] = count;
   j["seed"] = o.seed;
   j["budget"] = o.budget;
-  j["refine"] = o.refine;
+  j["thesis_only"] = o.thesis_only;
   j["detail_px"] = o.detail_px;
   return j;
 }
@@ -87,7 +87,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   if (count <= 0) throw InputError("--frames", "", "expected at least one frame");
   auto estimator_options = estimate::EstimatorOptions{};
   estimator_options.budget = options.budget;
-  estimator_options.refine = options.refine;
+  estimator_options.thesis_only = options.thesis_only;
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
 
   fs::create_directories(out);

@@ -39,8 +39,9 @@ struct TrackOptions {
   int frames = -1;                   // number of frames; < 0: to the end of the capture
   int threads = 0;                   // worker threads; 0 = all cores
   std::uint64_t seed = 1;
-  int budget = 0;      // > 0: evaluations per frame (EstimatorOptions::budget)
-  bool refine = true;  // false: skip the strategy's [refine] polish (EstimatorOptions::refine)
+  int budget = 0;  // > 0: evaluations per frame (EstimatorOptions::budget)
+  // true: the bare thesis strategy, none of the additions (EstimatorOptions::thesis_only)
+  bool thesis_only = false;
   // Level of detail of the model silhouettes, pixels (observe::SilhouetteError; 0 = full).
   float detail_px = observe::SilhouetteError::kDefaultDetailTolerancePx;
   bool resume = false;

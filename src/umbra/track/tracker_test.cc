@@ -151,7 +151,7 @@ TEST(Tracker, ResumeRestoresTheVelocityPrediction) {
   // The prediction of frame 2 needs the estimates of frames 0 and 1: the resume takes them from
   // the checkpoint.
   estimate::StrategyConfig c = estimate::BuiltinStrategy("bihs");
-  c.velocity_damping["*"] = 0.5;
+  c.prediction.velocity_damping["*"] = 0.5;
   const fs::path file = testing::ScratchDir("tracker_velocity_strategy") / "bihs_velocity.toml";
   std::ofstream(file) << estimate::ToToml(c);
   TrackOptions o = Small();
