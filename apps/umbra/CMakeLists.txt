@@ -40,4 +40,12 @@ if(UMBRA_BUILD_TESTS)
     COMMAND umbra overlay ${CMAKE_CURRENT_BINARY_DIR}/no-such-run --out unused)
   set_tests_properties(UmbraCliBadArg.OverlayMissingRun PROPERTIES
     PASS_REGULAR_EXPRESSION "no-such-run: missing: expected a tracking output folder")
+  # The old spelling of --thesis-only is refused with the new one; --help lists the strategies.
+  add_test(NAME UmbraCliBadArg.TrackNoRefine COMMAND umbra track x --out unused --no-refine)
+  set_tests_properties(UmbraCliBadArg.TrackNoRefine PROPERTIES
+    PASS_REGULAR_EXPRESSION "--no-refine: .*--thesis-only switches them off")
+  add_test(NAME UmbraCli.TrackHelpListsTheStrategies COMMAND umbra track --help)
+  set_tests_properties(UmbraCli.TrackHelpListsTheStrategies PROPERTIES
+    PASS_REGULAR_EXPRESSION "Sampling strategy: apf, apf_csd, apf_vsd, bihs, .*sir, or a strategy"
+    FAIL_REGULAR_EXPRESSION "apf-")
 endif()
