@@ -466,9 +466,10 @@ Camera ReadPose2SimCamera(const toml::table& t, const std::string& section,
                 kMetresToMm * Eigen::Vector3d(tvec[0], tvec[1], tvec[2]));
 }
 
+}  // namespace
+
 // ---- ReadRig helpers ----------------------------------------------------------------------------
 
-// "cam2" < "cam10": digit runs compare as numbers.
 bool NaturalLess(const std::string& a, const std::string& b) {
   size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {
@@ -493,6 +494,8 @@ bool NaturalLess(const std::string& a, const std::string& b) {
   if ((a.size() - i) != (b.size() - j)) return (a.size() - i) < (b.size() - j);
   return a < b;
 }
+
+namespace {
 
 fs::path SwapInFileName(const fs::path& p, const std::string& from, const std::string& to) {
   std::string name = p.filename().string();

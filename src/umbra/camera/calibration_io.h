@@ -71,4 +71,7 @@ void WritePose2Sim(const std::filesystem::path& path, const Rig& rig);
 // `image_size` is passed on for formats that may lack it.
 Rig ReadRig(const std::filesystem::path& path, std::optional<ImageSize> image_size = std::nullopt);
 
+// Natural order of names: "cam2" < "cam10" (digit runs compare as numbers).
+bool NaturalLess(const std::string& a, const std::string& b);
+
 }  // namespace umbra::camera

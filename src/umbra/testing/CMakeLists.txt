@@ -10,6 +10,9 @@ if(UMBRA_BUILD_TESTS)
   # Test doubles of an observation model with a known optimum (for the estimators' tests).
   add_library(umbra_testing_doubles STATIC synthetic_evaluator.cc)
   target_link_libraries(umbra_testing_doubles PUBLIC umbra::evaluator umbra::body umbra::util)
+  # Rendered checkerboard views through known cameras (the calibration tests).
+  add_library(umbra_testing_boards STATIC board_images.cc)
+  target_link_libraries(umbra_testing_boards PUBLIC umbra::camera ${OpenCV_LIBS})
   # Simulated captures for the tests of the modules after the studio (track, eval).
   add_library(umbra_testing_recording STATIC recording.cc)
   target_link_libraries(umbra_testing_recording PUBLIC umbra_testing umbra::sim)
