@@ -2,6 +2,7 @@
 
 #include <toml++/toml.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -424,14 +425,31 @@ void WriteCapture(const Capture& c, const fs::path& dir) {
     << "\nimage_size = [" << c.width << ", " << c.height << "]\n";
   if (!c.rig_calibration.empty()) o << "rig_calibration = " << Quote(c.rig_calibration) << "\n";
   o << "\n[frames]\nstart = " << c.first_frame << "\ncount = " << c.frame_count << "\n";
+  if (c.calibration_note.present) {
+    const CaptureCalibrationNote& n = c.calibration_note;
+    o << "\n[calibration]  # umbra world = scale * rotation * original world + translation\n"
+      << "rotation = [";
+    for (int r = 0; r < 3; ++r) o << (r ? ", " : "") << Vec(n.rotation.row(r).transpose());
+    o << "]\ntranslation = " << Vec(n.translation) << "\nscale = " << Num(n.scale) << "\n";
+    if (!n.floor.empty()) o << "floor = " << Quote(n.floor) << "\n";
+    if (!n.notes.empty()) o << "notes = " << Quote(n.notes) << "\n";
+  }
   for (const CaptureCamera& cam : c.cameras) {
     o << "\n[[cameras]]\nname = " << Quote(cam.name) << "\ncalibration = " << Quote(cam.calibration)
-      << "\nimages = " << Quote(cam.images) << "\n";
+      << "\n";
+    if (!cam.original_calibration.empty())
+      o << "original_calibration = " << Quote(cam.original_calibration) << "\n";
+    o << "images = " << Quote(cam.images) << "\n";
+    if (cam.frame_offset != 0) o << "frame_offset = " << cam.frame_offset << "\n";
+    if (cam.images_decoded_frames > 0)
+      o << "images_decoded_frames = " << cam.images_decoded_frames << "\n";
     if (!cam.silhouettes.empty()) o << "silhouettes = " << Quote(cam.silhouettes) << "\n";
     if (!cam.labels.empty()) o << "labels = " << Quote(cam.labels) << "\n";
     if (!cam.background.empty())
       o << "background = " << Quote(cam.background)
         << "\nbackground_frames = " << cam.background_frames << "\n";
+    if (cam.background_decoded_frames > 0)
+      o << "background_decoded_frames = " << cam.background_decoded_frames << "\n";
     if (!cam.blocking.empty()) {
       o << "blocking = [";
       for (std::size_t p = 0; p < cam.blocking.size(); ++p) {
@@ -571,6 +589,28 @@ Capture ReadCapture(const fs::path& path) {
     fr.Finish();
   }
 
+  if (const toml::table* cal = r.Table("calibration")) {
+    TableReader cr(*cal, "calibration", src);
+    CaptureCalibrationNote& n = c.calibration_note;
+    n.present = true;
+    const toml::node& rot = cr.Require("rotation");
+    const toml::array* rows = rot.as_array();
+    if (!rows || rows->size() != 3)
+      cr.Fail("rotation", rot, "expected a 3x3 matrix [[r00, r01, r02], [...], [...]]");
+    for (int i = 0; i < 3; ++i) {
+      const auto row = cr.Numbers("rotation[" + std::to_string(i) + "]", *rows->get(i), 3);
+      for (int j = 0; j < 3; ++j) n.rotation(i, j) = row[j];
+    }
+    if (!(n.rotation * n.rotation.transpose()).isIdentity(1e-6) || n.rotation.determinant() < 0)
+      cr.Fail("rotation", rot, "expected a rotation matrix (orthonormal, determinant +1)");
+    n.translation = cr.Vec3("translation");
+    n.scale = cr.Number("scale");
+    if (!(n.scale > 0)) throw InputError(src, cr.Key("scale"), "expected a positive number");
+    n.floor = cr.String("floor", "");
+    n.notes = cr.String("notes", "");
+    cr.Finish();
+  }
+
   const auto cams = r.Tables("cameras");
   if (cams.empty()) throw InputError(src, "key cameras", "missing: no [[cameras]] table");
   std::map<std::string, camera::Rig> loaded;  // calibration file -> rig
@@ -589,6 +629,19 @@ Capture ReadCapture(const fs::path& path) {
     cam.labels = cr.String("labels", "");
     cam.background = cr.String("background", "");
     cam.background_frames = static_cast<int>(cr.Integer("background_frames", 0));
+    cam.original_calibration = cr.String("original_calibration", "");
+    cam.frame_offset = static_cast<int>(cr.Integer("frame_offset", 0));
+    auto decoded = [&](const char* key, const std::string& stream) {
+      const std::int64_t v = cr.Integer(key, 0);
+      if (!cr.Get(key)) return 0;
+      if (v < 1) throw InputError(src, cr.Key(key), "expected the number of decoded frames (>= 1)");
+      if (stream.empty() || IsFramePattern(stream))
+        throw InputError(src, cr.Key(key), "given without a video file to count");
+      return static_cast<int>(v);
+    };
+    cam.images_decoded_frames = decoded("images_decoded_frames", cr.String("images", ""));
+    cam.background_decoded_frames =
+        decoded("background_decoded_frames", cr.String("background", ""));
     if (!cam.background.empty() && cam.background_frames < 1)
       throw InputError(src, cr.Key("background_frames"),
                        "expected the number of background frames (>= 1) with a background clip");
@@ -769,9 +822,12 @@ Capture ReadCapture(const fs::path& path) {
 
 namespace {
 
-// Checks one stream of one camera: frames [first, first + count) exist and have the size.
+// Checks one stream of one camera: `count` frames exist from pattern number `pattern_first`
+// (image files) or video frame index `video_first` (videos; `decoded`: the video's known decoded
+// frame count, 0 to count it), and have the capture's size.
 void CheckStream(const Capture& c, const CaptureCamera& cam, const std::string& key,
-                 const std::string& source, int first, int count, const ValidateOptions& o) {
+                 const std::string& source, int pattern_first, int video_first, int count,
+                 int decoded, const ValidateOptions& o) {
   const std::string toml = (c.root / "capture.toml").string();
   const std::string where = "camera " + cam.name + ", key " + key;
   auto check_size = [&](const cv::Size& size, const std::string& file) {
@@ -782,10 +838,15 @@ void CheckStream(const Capture& c, const CaptureCamera& cam, const std::string& 
                            std::to_string(c.width) + "x" + std::to_string(c.height));
   };
   if (IsFramePattern(source)) {
+    if (pattern_first < 0)
+      throw InputError(toml, where,
+                       "frame_offset " + std::to_string(cam.frame_offset) +
+                           " makes the first image number negative (" +
+                           std::to_string(pattern_first) + ")");
     if (o.check_frames) {
       int missing = 0;
       std::string first_missing;
-      for (int f = first; f < first + count; ++f) {
+      for (int f = pattern_first; f < pattern_first + count; ++f) {
         const fs::path p = c.Resolve(FormatFramePath(source, f));
         std::error_code ec;
         if (!fs::is_regular_file(p, ec)) {
@@ -798,7 +859,7 @@ void CheckStream(const Capture& c, const CaptureCamera& cam, const std::string& 
                              " frames missing, the first is " + first_missing);
     }
     if (o.check_image_size) {
-      for (int f : {first, first + count - 1}) {
+      for (int f : {pattern_first, pattern_first + count - 1}) {
         const fs::path p = c.Resolve(FormatFramePath(source, f));
         const cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
         if (img.empty()) throw InputError(p.string(), where, "cannot decode the image");
@@ -811,14 +872,33 @@ void CheckStream(const Capture& c, const CaptureCamera& cam, const std::string& 
   std::error_code ec;
   if (!fs::is_regular_file(p, ec))
     throw InputError(toml, where, "video file not found: " + p.string());
+  if (video_first < 0)
+    throw InputError(toml, where,
+                     "frame_offset " + std::to_string(cam.frame_offset) + " puts capture frame " +
+                         std::to_string(c.first_frame) +
+                         " before the video's first frame (a video needs frame_offset >= 0)");
   cv::VideoCapture video(p.string());
   if (!video.isOpened()) throw InputError(p.string(), where, "cannot open the video");
   if (o.check_frames) {
-    const double n = video.get(cv::CAP_PROP_FRAME_COUNT);
-    if (n < count)
-      throw InputError(p.string(), where,
-                       "the video has " + std::to_string(static_cast<long long>(n)) +
-                           " frames, the capture needs " + std::to_string(count));
+    // The header's count is not trusted: some AVI headers count frames that do not decode.
+    const bool counted = decoded <= 0;
+    const int n = counted ? CountVideoFrames(p) : decoded;
+    if (n < video_first + count) {
+      const long long header = static_cast<long long>(video.get(cv::CAP_PROP_FRAME_COUNT));
+      std::string what = "the video decodes to " + std::to_string(n) + " frames";
+      if (header != n) what += " (its header says " + std::to_string(header) + ")";
+      if (!counted) what += " according to " + key + "_decoded_frames";
+      what += ", but the capture needs its frames " + std::to_string(video_first) + ".." +
+              std::to_string(video_first + count - 1) + " (" + std::to_string(count) + " frames";
+      if (video_first > 0) what += " from frame_offset " + std::to_string(video_first);
+      what += ")";
+      const int fits = n - video_first;
+      if (key == "background")
+        what += fits > 0 ? ": set background_frames to at most " + std::to_string(fits) : "";
+      else
+        what += fits > 0 ? ": set frames.count to at most " + std::to_string(fits) : "";
+      throw InputError(p.string(), where, what);
+    }
   }
   if (o.check_image_size)
     check_size(cv::Size(static_cast<int>(video.get(cv::CAP_PROP_FRAME_WIDTH)),
@@ -863,15 +943,27 @@ void ValidateCapture(const Capture& c, const ValidateOptions& o) {
     if (!o.cameras.empty() &&
         std::find(o.cameras.begin(), o.cameras.end(), cam.name) == o.cameras.end())
       continue;
-    CheckStream(c, cam, "images", cam.images, c.first_frame, c.frame_count, o);
+    CheckStream(c, cam, "images", cam.images, c.first_frame + cam.frame_offset, cam.frame_offset,
+                c.frame_count, cam.images_decoded_frames, o);
     if (!o.check_optional) continue;
     if (!cam.silhouettes.empty())
-      CheckStream(c, cam, "silhouettes", cam.silhouettes, c.first_frame, c.frame_count, o);
+      CheckStream(c, cam, "silhouettes", cam.silhouettes, c.first_frame, 0, c.frame_count, 0, o);
     if (!cam.labels.empty())
-      CheckStream(c, cam, "labels", cam.labels, c.first_frame, c.frame_count, o);
+      CheckStream(c, cam, "labels", cam.labels, c.first_frame, 0, c.frame_count, 0, o);
     if (!cam.background.empty())
-      CheckStream(c, cam, "background", cam.background, 0, cam.background_frames, o);
+      CheckStream(c, cam, "background", cam.background, 0, 0, cam.background_frames,
+                  cam.background_decoded_frames, o);
   }
+}
+
+int CountVideoFrames(const fs::path& video) {
+  cv::VideoCapture v(video.string(), cv::CAP_FFMPEG);
+  if (!v.isOpened())
+    throw InputError(video.string(), "",
+                     "cannot open the video (not a video file, or a codec OpenCV cannot decode)");
+  int n = 0;
+  while (v.grab()) ++n;
+  return n;
 }
 
 // ---- frame sources ---------------------------------------------------------------------------
@@ -897,6 +989,12 @@ class CaptureFrameSource : public FrameSource {
                          std::string("has no ") + key + " source");
       s.pattern = IsFramePattern(s.source);
       s.camera = cam.name;
+      if (stream == CaptureStream::kImages) {
+        s.offset = cam.frame_offset;
+        s.decoded = cam.images_decoded_frames;
+      } else if (stream == CaptureStream::kBackground) {
+        s.decoded = cam.background_decoded_frames;
+      }
       streams_.push_back(std::move(s));
     }
   }
@@ -907,7 +1005,7 @@ class CaptureFrameSource : public FrameSource {
     UMBRA_CHECK(camera >= 0 && camera < num_cameras(), "camera index out of range");
     Stream& s = streams_[camera];
     if (s.pattern) {
-      const fs::path p = Resolve(FormatFramePath(s.source, frame));
+      const fs::path p = Resolve(FormatFramePath(s.source, frame + s.offset));
       cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
       if (img.empty())
         throw InputError(p.string(), "camera " + s.camera + ", frame " + std::to_string(frame),
@@ -921,14 +1019,23 @@ class CaptureFrameSource : public FrameSource {
         throw InputError(p.string(), "camera " + s.camera, "cannot open the video");
       s.next = 0;
     }
-    const int index = frame - first_;
-    if (index < 0)
-      throw InputError(p.string(), "frame " + std::to_string(frame), "before the first frame");
+    const int index = frame - first_ + s.offset;
+    const std::string where = "camera " + s.camera + ", frame " + std::to_string(frame) +
+                              " (video frame " + std::to_string(index) + ")";
+    if (index < 0) throw InputError(p.string(), where, "before the video's first frame");
+    if (s.decoded > 0 && index >= s.decoded)
+      throw InputError(
+          p.string(), where,
+          "beyond the video's end: it decodes to " + std::to_string(s.decoded) + " frames");
     if (index != s.next) s.video->set(cv::CAP_PROP_POS_FRAMES, index);
     cv::Mat img;
     if (!s.video->read(img) || img.empty())
-      throw InputError(p.string(), "camera " + s.camera + ", frame " + std::to_string(frame),
-                       "cannot read this frame from the video");
+      throw InputError(
+          p.string(), where,
+          "cannot decode this frame (the file ends or is damaged here; its header "
+          "says " +
+              std::to_string(static_cast<long long>(s.video->get(cv::CAP_PROP_FRAME_COUNT))) +
+              " frames)");
     s.next = index + 1;
     return img;
   }
@@ -938,6 +1045,8 @@ class CaptureFrameSource : public FrameSource {
     std::string source;
     std::string camera;
     bool pattern = false;
+    int offset = 0;   // frame_offset (images only)
+    int decoded = 0;  // known decoded frame count of a video, 0 if not known
     std::unique_ptr<cv::VideoCapture> video;
     int next = 0;
   };

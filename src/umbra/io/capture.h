@@ -81,6 +81,17 @@ struct CaptureCamera {
   std::string labels;       // optional per-pixel label images (ground truth of simulations)
   std::string background;   // optional clip of the empty scene, numbered 0..background_frames-1
   int background_frames = 0;
+  // Synchronisation: capture frame f shows this camera's frame f + frame_offset (for `images`
+  // only; silhouettes and labels are numbered by capture frame). A pattern is filled with
+  // f + frame_offset; a video's frames are numbered from `first_frame` (its first frame is
+  // frame first_frame), so capture frame f is its frame index f - first_frame + frame_offset.
+  int frame_offset = 0;
+  // The number of frames the `images` resp. `background` video decodes to (not its header's
+  // count, which can be larger), when known (0: not known, ValidateCapture counts them).
+  int images_decoded_frames = 0;
+  int background_decoded_frames = 0;
+  // The file the calibration was made from, when `calibration` is a converted copy (capture new).
+  std::string original_calibration;
   // Blocking polygons in pixels (thesis 5.2, I_B): image regions hidden by static occluders.
   std::vector<std::vector<Eigen::Vector2d>> blocking;
 };
@@ -104,6 +115,18 @@ struct CaptureGroundTruth {
   std::string notes;   // free text, e.g. how the rendered surface differs from `shape`
 };
 
+// How the cameras' calibration files were made from the originals (umbra capture new): umbra's
+// world = scale * rotation * original world + translation. Informative; the calibration files
+// the capture names are already in umbra's world.
+struct CaptureCalibrationNote {
+  bool present = false;
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+  std::string floor;  // where the floor came from, e.g. "board" or "calibration z = 0"
+  std::string notes;  // free text: what was turned, measured, checked
+};
+
 struct Capture {
   std::filesystem::path root;  // the folder holding capture.toml (set by ReadCapture)
   int version = kCaptureVersion;
@@ -117,7 +140,8 @@ struct Capture {
   std::string generator;        // free text: what wrote the capture
   std::string rig_calibration;  // optional whole-rig calibration file (e.g. Pose2Sim Calib.toml)
   std::vector<CaptureCamera> cameras;
-  camera::Rig rig;  // the cameras' calibrations, in camera order
+  camera::Rig rig;                          // the cameras' calibrations, in camera order
+  CaptureCalibrationNote calibration_note;  // [calibration]
   SceneLayers scene;
   std::vector<CaptureSubject> subjects;
   CaptureGroundTruth groundtruth;
@@ -139,12 +163,19 @@ Capture ReadCapture(const std::filesystem::path& path);
 // file cannot be written or the capture is inconsistent (camera count != rig size).
 void WriteCapture(const Capture& capture, const std::filesystem::path& dir);
 
+// The number of frames a video file actually decodes to, by grabbing through it (headers of
+// some AVI files count frames that do not decode). Throws InputError naming the file when it
+// cannot be opened.
+int CountVideoFrames(const std::filesystem::path& video);
+
 struct ValidateOptions {
   // Cameras the run will use (e.g. a --cameras option); each must exist. Empty: all.
   std::vector<std::string> cameras;
   std::string cameras_source = "--cameras";  // named in the error
   bool require_initial_pose = true;
-  bool check_frames = true;      // every image of the frame range exists (videos: frame count)
+  // Every image of the frame range exists; for a video, the frames it decodes to (the
+  // camera's *_decoded_frames when given, else counted) cover the range.
+  bool check_frames = true;
   bool check_image_size = true;  // first and last image of each camera match the calibration
   bool check_optional = true;    // the same for silhouettes, labels and background clips
 };

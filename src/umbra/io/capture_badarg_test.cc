@@ -172,8 +172,17 @@ TEST(CaptureBadArg, VideoWithTooFewFrames) {
     for (int f = 0; f < 2; ++f) video.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(0)));
   }
   Edit(dir, "images = \"images/cam1/%06d.png\"", "images = \"cam1.avi\"");
-  EXPECT_THAT(ValidateError(dir), AllOf(HasSubstr("cam1.avi"), HasSubstr("the video has 2 frames"),
-                                        HasSubstr("needs 3")));
+  EXPECT_THAT(ValidateError(dir),
+              AllOf(HasSubstr("cam1.avi"), HasSubstr("the video decodes to 2 frames"),
+                    HasSubstr("0..2 (3 frames)"), HasSubstr("frames.count to at most 2")));
+  // A cached count is trusted, and named.
+  Edit(dir, "images = \"cam1.avi\"", "images = \"cam1.avi\"\nimages_decoded_frames = 1");
+  EXPECT_THAT(ValidateError(dir), AllOf(HasSubstr("decodes to 1 frames"),
+                                        HasSubstr("according to images_decoded_frames")));
+  Edit(dir, "images_decoded_frames = 1", "frame_offset = -1");
+  EXPECT_THAT(ValidateError(dir),
+              AllOf(HasSubstr("frame_offset -1"), HasSubstr("frame_offset >= 0")));
+  Edit(dir, "frame_offset = -1\n", "");
   Edit(dir, "images = \"cam1.avi\"", "images = \"missing.mp4\"");
   EXPECT_THAT(ValidateError(dir),
               AllOf(HasSubstr("video file not found"), HasSubstr("missing.mp4")));
@@ -270,6 +279,44 @@ TEST(CaptureBadArg, BadSceneLayers) {
        "[scene.occluder]\ntype = \"table\"\n[[scene.occluder.boxes]]\ncentre = [0, 0, 0]");
   EXPECT_THAT(ReadError(dir),
               AllOf(HasSubstr("scene.occluder.boxes[0].size"), HasSubstr("missing")));
+}
+
+}  // namespace
+}  // namespace umbra::io
+
+namespace umbra::io {
+namespace {
+
+TEST(CaptureBadArg, CaptureNewKeys) {
+  const fs::path dir = ValidCapture("new_keys");
+  Edit(dir, "images = \"images/cam1/%06d.png\"",
+       "images = \"images/cam1/%06d.png\"\nimages_decoded_frames = 3");
+  EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("cameras[0].images_decoded_frames"),
+                                    HasSubstr("without a video file")));
+  Edit(dir, "images_decoded_frames = 3", "images_decoded_frames = 0");
+  EXPECT_THAT(ReadError(dir), HasSubstr("(>= 1)"));
+  Edit(dir, "images_decoded_frames = 0", "frame_offset = 1.5");
+  EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("frame_offset"), HasSubstr("integer")));
+  Edit(dir, "frame_offset = 1.5", "frame_offset = -1");
+  EXPECT_THAT(ValidateError(dir), AllOf(HasSubstr("frame_offset -1"), HasSubstr("negative")));
+  Edit(dir, "frame_offset = -1", "frame_offset = 1");  // images 1..3: 3 is missing
+  EXPECT_THAT(ValidateError(dir), AllOf(HasSubstr("1 of 3 frames missing"), HasSubstr("000003")));
+  Edit(dir, "frame_offset = 1\n", "");
+  const std::string calibration =
+      "[calibration]\nrotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\ntranslation = [0, 0, 0]\n"
+      "scale = 1.0\n\n[[cameras]]";
+  Edit(dir, "[[cameras]]", calibration);
+  ValidateCapture(ReadCapture(dir), {.require_initial_pose = false});
+  Edit(dir, "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]",
+       "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]");
+  EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("calibration.rotation"), HasSubstr("determinant")));
+  Edit(dir, "[0, 0, -1]]", "[0, 0, 1], [0, 0, 1]]");
+  EXPECT_THAT(ReadError(dir), HasSubstr("3x3"));
+  Edit(dir, "[0, 0, 1], [0, 0, 1]]", "[0, 0, 1]]\nwhat = 1");
+  EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("calibration.what"), HasSubstr("unknown key")));
+  Edit(dir, "\nwhat = 1", "");
+  Edit(dir, "scale = 1.0", "scale = 0.0");
+  EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("calibration.scale"), HasSubstr("positive")));
 }
 
 }  // namespace

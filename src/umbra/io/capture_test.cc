@@ -205,6 +205,123 @@ TEST(Capture, FrameSourceReadsImagesAndVideos) {
   EXPECT_THROW(OpenFrameSource(r, CaptureStream::kLabels), InputError);
 }
 
+TEST(Capture, CaptureNewKeysRoundTrip) {
+  Capture c = SampleCapture();
+  c.cameras[0].frame_offset = 2;
+  c.cameras[0].original_calibration = "/data/rec/cam1/config.xml";
+  c.calibration_note.present = true;
+  c.calibration_note.rotation << 1, 0, 0, 0, -1, 0, 0, 0, -1;
+  c.calibration_note.translation = {10, -20, 30.5};
+  c.calibration_note.scale = 1000;
+  c.calibration_note.floor = "board";
+  c.calibration_note.notes = "turned over";
+  const fs::path dir = testing::ScratchDir("capture_new_keys");
+  WriteCapture(c, dir);
+  const Capture r = ReadCapture(dir);
+  EXPECT_EQ(r.cameras[0].frame_offset, 2);
+  EXPECT_EQ(r.cameras[1].frame_offset, 0);
+  EXPECT_EQ(r.cameras[0].original_calibration, c.cameras[0].original_calibration);
+  ASSERT_TRUE(r.calibration_note.present);
+  EXPECT_EQ(r.calibration_note.rotation, c.calibration_note.rotation);
+  EXPECT_EQ(r.calibration_note.translation, c.calibration_note.translation);
+  EXPECT_EQ(r.calibration_note.scale, 1000);
+  EXPECT_EQ(r.calibration_note.floor, "board");
+  EXPECT_EQ(r.calibration_note.notes, "turned over");
+  const fs::path again = testing::ScratchDir("capture_new_keys_again");
+  WriteCapture(r, again);
+  auto text = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_EQ(text(dir / "capture.toml"), text(again / "capture.toml"));
+}
+
+TEST(Capture, FrameOffsetsShiftTheImagesOnly) {
+  // Camera 1's images are numbered two ahead; camera 2 is a video whose first frame is one
+  // before the capture's first. Silhouettes keep the capture's numbering.
+  Capture c = SampleCapture();
+  const fs::path dir = WriteSample("capture_offsets", c);
+  for (int f : {8, 9}) {
+    const fs::path p = dir / FormatFramePath(c.cameras[0].images, f);
+    ASSERT_TRUE(cv::imwrite(p.string(), cv::Mat(48, 64, CV_8U, cv::Scalar(f))));
+  }
+  {
+    cv::VideoWriter video((dir / "cam2.avi").string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'),
+                          25, cv::Size(64, 48), true);
+    ASSERT_TRUE(video.isOpened());
+    for (int f = 0; f < 5; ++f) video.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(40 * f + 20)));
+  }
+  c.cameras[0].frame_offset = 2;
+  c.cameras[1].images = "cam2.avi";
+  c.cameras[1].frame_offset = 1;
+  c.cameras[1].images_decoded_frames = 4;  // as if its last frame had not decoded
+  WriteCapture(c, dir);
+  const Capture r = ReadCapture(dir);
+  ValidateCapture(r);
+  auto images = OpenFrameSource(r);
+  auto masks = OpenFrameSource(r, CaptureStream::kSilhouettes);
+  for (int f : {5, 6, 7, 5}) {
+    EXPECT_EQ(images->Read(f, 0).at<std::uint8_t>(10, 10), f + 2);
+    EXPECT_EQ(masks->Read(f, 0).at<std::uint8_t>(10, 10), f);
+    EXPECT_NEAR(images->Read(f, 1).at<cv::Vec3b>(24, 32)[0], 40 * (f - 5 + 1) + 20, 6);
+  }
+  // Frame 8 would be the video's frame 4, past the 4 frames that decode.
+  try {
+    images->Read(8, 1);
+    ADD_FAILURE() << "read past the decoded frames";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("camera cam2, frame 8 (video frame 4)"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("decodes to 4 frames"), std::string::npos) << e.what();
+  }
+  // The capture's 3 frames need the video's frames 1..3: a count of 3 is too few.
+  Capture short_count = r;
+  short_count.cameras[1].images_decoded_frames = 3;
+  EXPECT_THROW(ValidateCapture(short_count), InputError);
+}
+
+TEST(Capture, VideosAreCountedByWhatDecodesNotByTheirHeader) {
+  // uu-seated's AVI headers say 428 frames; 426 decode.
+  const fs::path video = testing::SharedData("real/uu-seated/cam1/video.avi");
+  UMBRA_REQUIRE_FILE(video);
+  EXPECT_EQ(CountVideoFrames(video), 426);
+  EXPECT_EQ(static_cast<int>(cv::VideoCapture(video.string()).get(cv::CAP_PROP_FRAME_COUNT)), 428);
+  Capture c;
+  c.fps = 50;
+  c.frame_count = 428;
+  c.width = 644;
+  c.height = 486;
+  c.rig = camera::Rig(
+      {camera::Camera::LookAt("cam1", 644, 486, 490, {0, -4000, 1500}, {0, 0, 900}, {0, 0, 1}),
+       camera::Camera::LookAt("cam2", 644, 486, 490, {4000, 0, 1500}, {0, 0, 900}, {0, 0, 1})});
+  for (const char* name : {"cam1", "cam2"}) {
+    CaptureCamera cam;
+    cam.name = name;
+    cam.calibration = std::string("calibration/") + name + ".xml";
+    cam.images = testing::SharedData(std::string("real/uu-seated/") + name + "/video.avi").string();
+    c.cameras.push_back(cam);
+  }
+  const fs::path dir = testing::ScratchDir("capture_uu_count");
+  WriteCapture(c, dir);
+  ValidateOptions o;
+  o.require_initial_pose = false;
+  try {
+    ValidateCapture(ReadCapture(dir), o);
+    ADD_FAILURE() << "a capture of 428 frames from videos of 426 was accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("decodes to 426 frames (its header says 428)"), std::string::npos) << m;
+    EXPECT_NE(m.find("frames.count to at most 426"), std::string::npos) << m;
+  }
+  c.frame_count = 426;
+  WriteCapture(c, dir);
+  const Capture ok = ReadCapture(dir);
+  ValidateCapture(ok, o);
+  auto images = OpenFrameSource(ok);
+  EXPECT_EQ(images->Read(425, 0).size(), cv::Size(644, 486));
+  EXPECT_THROW(images->Read(426, 0), InputError);
+}
+
 TEST(Capture, ShapeFiles) {
   const fs::path dir = testing::ScratchDir("capture_shape");
   body::Shape s = body::Shape::MeanMale();
