@@ -1,5 +1,5 @@
 add_executable(umbra main.cc cmd_model.cc cmd_import_bvh.cc cmd_export.cc cmd_eval.cc
-  cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc)
+  cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc cmd_capture.cc cmd_calibrate.cc)
 target_link_libraries(umbra PRIVATE umbra::io umbra::body umbra::eval umbra::sim umbra::track
   umbra::experiment umbra::export CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
@@ -48,4 +48,44 @@ if(UMBRA_BUILD_TESTS)
   set_tests_properties(UmbraCli.TrackHelpListsTheStrategies PROPERTIES
     PASS_REGULAR_EXPRESSION "Sampling strategy: apf, apf_csd, apf_vsd, bihs, .*sir, or a strategy"
     FAIL_REGULAR_EXPRESSION "apf-")
+endif()
+
+# umbra capture new / calibrate: bad options are refused naming them; on uu-seated (when the
+# shared data is there) the whole path from videos to a validated capture, and the board check.
+if(UMBRA_BUILD_TESTS)
+  add_test(NAME UmbraCliBadArg.CaptureNewMissingFolder
+    COMMAND umbra capture new --out unused --video /nonexistent/{cam}/video.avi
+      --calibration /nonexistent/{cam}/config.xml)
+  set_tests_properties(UmbraCliBadArg.CaptureNewMissingFolder PROPERTIES
+    PASS_REGULAR_EXPRESSION "--video: folder not found: /nonexistent")
+  add_test(NAME UmbraCliBadArg.CaptureNewOffset
+    COMMAND umbra capture new --out unused --video v.avi --calibration c.xml --offset cam2)
+  set_tests_properties(UmbraCliBadArg.CaptureNewOffset PROPERTIES
+    PASS_REGULAR_EXPRESSION "--offset: expected CAMERA=FRAMES")
+  foreach(board 8x6 0x6:115)
+    add_test(NAME UmbraCliBadArg.CalibrateBoard_${board}
+      COMMAND umbra calibrate check --board ${board} --calibration c.xml --video v.avi)
+    set_tests_properties(UmbraCliBadArg.CalibrateBoard_${board} PROPERTIES
+      PASS_REGULAR_EXPRESSION "--board: .*(COLSxROWS:SQUARE|at least 2x2)")
+  endforeach()
+  set(uu "${UMBRA_SHARED_DIR}/data/real/uu-seated")
+  if(EXISTS "${uu}/cam4/checkerboard.avi")
+    add_test(NAME UmbraCli.CaptureNewUuSeated
+      COMMAND umbra capture new --force --out ${CMAKE_CURRENT_BINARY_DIR}/uu_capture
+        --video ${uu}/{cam}/video.avi --calibration ${uu}/{cam}/config.xml
+        --background ${uu}/{cam}/background.avi
+        --board-video ${uu}/{cam}/checkerboard.avi --board 8x6:115)
+    set_tests_properties(UmbraCli.CaptureNewUuSeated PROPERTIES
+      PASS_REGULAR_EXPRESSION "426 frames \\(0..425\\).*read back and validated")
+    add_test(NAME UmbraCli.CalibrateCheckUuSeated
+      COMMAND umbra calibrate check --board 8x6:115 --calibration ${uu}/{cam}/config.xml
+        --video ${uu}/{cam}/checkerboard.avi)
+    set_tests_properties(UmbraCli.CalibrateCheckUuSeated PROPERTIES
+      PASS_REGULAR_EXPRESSION "ok: the calibration measures")
+    add_test(NAME UmbraCli.CalibrateCheckUuSeatedAlternative
+      COMMAND umbra calibrate check --json --board 8x6:115 --calibration ${uu}/{cam}/config_alt.xml
+        --video ${uu}/{cam}/checkerboard.avi)
+    set_tests_properties(UmbraCli.CalibrateCheckUuSeatedAlternative PROPERTIES
+      PASS_REGULAR_EXPRESSION "\\],\"ok\":false,\"tolerance\":0.05")
+  endif()
 endif()

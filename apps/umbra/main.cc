@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       umbra::cli::AddExportCommands(app, global),    umbra::cli::AddEvalCommand(app, global),
       umbra::cli::AddSimulateCommand(app, global),   umbra::cli::AddTrackCommand(app, global),
       umbra::cli::AddExperimentCommand(app, global), umbra::cli::AddOverlayCommand(app, global),
+      umbra::cli::AddCaptureCommands(app, global),   umbra::cli::AddCalibrateCommands(app, global),
   };
 
   try {
