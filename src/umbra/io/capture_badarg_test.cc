@@ -306,7 +306,9 @@ TEST(CaptureBadArg, CaptureNewKeys) {
       "[calibration]\nrotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\ntranslation = [0, 0, 0]\n"
       "scale = 1.0\n\n[[cameras]]";
   Edit(dir, "[[cameras]]", calibration);
-  ValidateCapture(ReadCapture(dir), {.require_initial_pose = false});
+  ValidateOptions no_pose;
+  no_pose.require_initial_pose = false;
+  ValidateCapture(ReadCapture(dir), no_pose);
   Edit(dir, "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]",
        "rotation = [[1, 0, 0], [0, 1, 0], [0, 0, -1]]");
   EXPECT_THAT(ReadError(dir), AllOf(HasSubstr("calibration.rotation"), HasSubstr("determinant")));
