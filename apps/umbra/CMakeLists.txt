@@ -1,5 +1,6 @@
 add_executable(umbra main.cc cmd_model.cc cmd_import_bvh.cc cmd_export.cc cmd_eval.cc
-  cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc cmd_capture.cc cmd_calibrate.cc)
+  cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc cmd_capture.cc cmd_calibrate.cc
+  cmd_segment.cc)
 target_link_libraries(umbra PRIVATE umbra::io umbra::body umbra::eval umbra::sim umbra::track
   umbra::experiment umbra::export CLI11::CLI11 spdlog::spdlog nlohmann_json::nlohmann_json)
 
@@ -48,6 +49,19 @@ if(UMBRA_BUILD_TESTS)
   set_tests_properties(UmbraCli.TrackHelpListsTheStrategies PROPERTIES
     PASS_REGULAR_EXPRESSION "Sampling strategy: apf, apf_csd, apf_vsd, bihs, .*sir, or a strategy"
     FAIL_REGULAR_EXPRESSION "apf-")
+  # An unknown segmentation method is refused before any capture is read.
+  add_test(NAME UmbraCliBadArg.TrackSegmentation
+    COMMAND umbra track does-not-matter --out unused --segmentation grabcut)
+  add_test(NAME UmbraCliBadArg.SegmentMethod
+    COMMAND umbra segment does-not-matter --out unused --method grabcut)
+  add_test(NAME UmbraCliBadArg.EvalSegmentation
+    COMMAND umbra eval --truth ${PROJECT_SOURCE_DIR}/CMakeLists.txt
+      --estimate ${PROJECT_SOURCE_DIR}/CMakeLists.txt --segmentation grabcut)
+  set_tests_properties(UmbraCliBadArg.TrackSegmentation UmbraCliBadArg.EvalSegmentation
+    PROPERTIES PASS_REGULAR_EXPRESSION
+    "--segmentation: unknown segmentation method 'grabcut'; expected one of codebook\\|median\\|mog2\\|knn")
+  set_tests_properties(UmbraCliBadArg.SegmentMethod PROPERTIES PASS_REGULAR_EXPRESSION
+    "--method: unknown segmentation method 'grabcut'; expected one of codebook\\|median\\|mog2\\|knn")
 endif()
 
 # umbra capture new / calibrate: bad options are refused naming them; on uu-seated (when the

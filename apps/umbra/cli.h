@@ -42,6 +42,7 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global);
 Runner AddOverlayCommand(CLI::App& app, GlobalOptions& global);
 Runner AddCaptureCommands(CLI::App& app, GlobalOptions& global);
 Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global);
+Runner AddSegmentCommand(CLI::App& app, GlobalOptions& global);
 
 // Prints a JSON document on stdout (one line per document, for scripts).
 void PrintJson(const nlohmann::json& j);

@@ -13,6 +13,7 @@
 #include "umbra/eval/joint_error.h"
 #include "umbra/eval/silhouette_fit.h"
 #include "umbra/util/error.h"
+#include "umbra/image/segmenter.h"
 
 namespace umbra::cli {
 namespace {
@@ -78,8 +79,9 @@ int RunHeldOut(const Args& a, const GlobalOptions& global) {
 Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
   struct Args {
     std::string truth, estimate, out, capture, estimate_motion;
+    std::string segmentation = image::kDefaultSegmentation;
     std::vector<std::string> joints, cameras;
-    std::string motion, camera, segmentation;  // the held-out camera check
+    std::string motion, camera;  // the held-out camera check
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -98,9 +100,6 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--camera", args->camera,
                   "Held-out check: the camera to compare with (one tracking did not use; a used "
                   "one is allowed and noted): writes iou_<camera>.csv and .png");
-  cmd->add_option("--segmentation", args->segmentation,
-                  "Held-out check: how to segment the camera's foreground (default: the "
-                  "capture's own: clean images, silhouettes or background subtraction)");
   cmd->add_option("--out", args->out,
                   "Folder for errors.csv and errors.png (default: next to the estimate), or for "
                   "iou_<camera>.csv and .png (default: next to the motion)");
@@ -119,11 +118,16 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
                   "--estimate)");
   cmd->add_option("--cameras", args->cameras,
                   "Cameras of --capture to score (default: all; give the tracking run's)");
+  cmd->add_option("--segmentation", args->segmentation,
+                  "Background subtraction of a colour --capture: codebook, median, mog2 or knn "
+                  "(give the tracking run's); also the held-out camera's foreground")
+      ->capture_default_str();
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
+    image::CheckSegmentationMethod(args->segmentation, "--segmentation");
     if (!args->camera.empty() || !args->motion.empty()) return RunHeldOut(*args, global);
     if (args->truth.empty())
       throw InputError("--truth", "",
@@ -140,7 +144,8 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
           args->estimate_motion.empty()
               ? std::filesystem::path(args->estimate).parent_path() / "motion.json"
               : std::filesystem::path(args->estimate_motion);
-      const auto fits = eval::FitAgainstCapture(args->capture, estimate_motion, args->cameras);
+      const auto fits = eval::FitAgainstCapture(args->capture, estimate_motion, args->cameras,
+                                                args->segmentation);
       eval::AttachSilhouetteFit(fits, s);
       fit = eval::SummarizeFit(s, kFailureMm);
     }

@@ -6,6 +6,7 @@
 
 #include "cli.h"
 #include "umbra/estimate/strategy.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
 #include "umbra/track/tracker.h"
 #include "umbra/util/error.h"
@@ -58,6 +59,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "the band joining their neighbours are not drawn (0 = every slice)")
       ->capture_default_str()
       ->check(NonNegative());
+  cmd->add_option("--segmentation", args->options.segmentation,
+                  "Background subtraction of colour captures: codebook (Kim et al. 2005, the "
+                  "thesis's), median, mog2 or knn (docs/segmentation.md)")
+      ->capture_default_str();
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
   cmd->add_flag("--overlays", args->options.overlays,
@@ -72,6 +77,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
       throw InputError("--no-refine", "",
                        "--refine and --no-refine are gone: the additions to the thesis are on by "
                        "default, and --thesis-only switches them off");
+    image::CheckSegmentationMethod(args->options.segmentation, "--segmentation");
     const io::Capture capture = io::ReadCapture(args->capture);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       umbra::cli::AddSimulateCommand(app, global),   umbra::cli::AddTrackCommand(app, global),
       umbra::cli::AddExperimentCommand(app, global), umbra::cli::AddOverlayCommand(app, global),
       umbra::cli::AddCaptureCommands(app, global),   umbra::cli::AddCalibrateCommands(app, global),
+      umbra::cli::AddSegmentCommand(app, global),
   };
 
   try {

@@ -9,6 +9,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/image/mask.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/io/run_files.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/render/silhouette.h"
@@ -31,14 +32,9 @@ HeldOutResult HeldOutIoU(const io::Capture& capture, const io::Motion& motion,
                          std::to_string(motion.first_frame + motion.num_frames() - 1) +
                          ", the capture " + std::to_string(capture.first_frame) + ".." +
                          std::to_string(capture.first_frame + capture.frame_count - 1));
-  if (!options.segmentation.empty()) {
-    // The one place to wire a choice of segmentation into observe::ForegroundSource once it
-    // offers one; until then only the capture's default exists.
-    throw InputError("--segmentation", "",
-                     "'" + options.segmentation +
-                         "': this build segments with the capture's default only (clean images, "
-                         "silhouettes or background subtraction); leave the option out");
-  }
+
+  if (!options.segmentation.empty())
+    image::CheckSegmentationMethod(options.segmentation, "--segmentation");
 
   HeldOutResult result;
   result.camera = options.camera;
@@ -51,7 +47,9 @@ HeldOutResult HeldOutIoU(const io::Capture& capture, const io::Motion& motion,
   const render::SilhouetteRenderer renderer(model.surface(), 0.0f);  // every slice
   render::RenderScratch scratch;
   image::RowSpans spans;
-  observe::ForegroundSource foreground(capture, {c});
+  observe::ForegroundSource foreground(
+      capture, {c},
+      options.segmentation.empty() ? image::kDefaultSegmentation : options.segmentation);
   double iou_sum = 0;
   for (int frame = first; frame < end; ++frame) {
     state.Update(motion.set->ToAngles(motion.poses[frame - motion.first_frame]));

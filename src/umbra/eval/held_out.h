@@ -26,8 +26,8 @@ struct HeldOutFrame {
 
 struct HeldOutOptions {
   std::string camera;  // the camera to check
-  // The foreground's segmentation method (observe::ForegroundSource); empty: the capture's
-  // default (clean images, silhouettes, or background subtraction of colour images).
+  // The background subtraction of a colour capture (image::MakeSegmenter); empty: the default.
+  // Clean and silhouette captures need none and ignore it.
   std::string segmentation;
   // Cameras the tracking run used (its run.json), to note when `camera` was one of them.
   std::vector<std::string> tracking_cameras;

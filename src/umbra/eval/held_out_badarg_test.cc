@@ -43,7 +43,7 @@ TEST(HeldOutBadArg, UnknownCameraNoSharedFramesAndSegmentation) {
                         "10..13, the capture 0..3"));
   EXPECT_THAT(
       testing::InputErrorOf([&] { HeldOutIoU(Recording(), truth, Options("cam1", "grabcut")); }),
-      HasSubstr("--segmentation: 'grabcut'"));
+      HasSubstr("--segmentation: unknown segmentation method 'grabcut'"));
 }
 
 TEST(HeldOutBadArg, ACameraUsedByTrackingIsAllowedButNoted) {

@@ -14,7 +14,8 @@ std::vector<FrameFit> CompareSilhouetteFit(const io::Capture& capture, const io:
                                            const io::Motion& estimate,
                                            const std::vector<std::string>& cameras, float detail_px,
                                            const std::string& truth_name,
-                                           const std::string& estimate_name) {
+                                           const std::string& estimate_name,
+                                           const std::string& segmentation) {
   std::vector<std::string> names = cameras;
   if (names.empty())
     for (const auto& c : capture.cameras) names.push_back(c.name);
@@ -44,7 +45,7 @@ std::vector<FrameFit> CompareSilhouetteFit(const io::Capture& capture, const io:
   auto estimate_scratch = estimate_error.NewScratch();
   body::PartMask all;
   all.set();
-  observe::ForegroundSource foreground(capture, camera_index);
+  observe::ForegroundSource foreground(capture, camera_index, segmentation);
   std::vector<FrameFit> fits;
   for (int frame = first; frame < end; ++frame) {
     const std::vector<image::Mask> masks = foreground.Read(frame);
@@ -60,7 +61,8 @@ std::vector<FrameFit> CompareSilhouetteFit(const io::Capture& capture, const io:
 
 std::vector<FrameFit> FitAgainstCapture(const std::filesystem::path& capture_path,
                                         const std::filesystem::path& estimate_motion,
-                                        const std::vector<std::string>& cameras) {
+                                        const std::vector<std::string>& cameras,
+                                        const std::string& segmentation) {
   const io::Capture capture = io::ReadCapture(capture_path);
   if (capture.groundtruth.motion.empty())
     throw InputError(capture.Resolve("capture.toml").string(), "key groundtruth.motion",
@@ -77,7 +79,7 @@ std::vector<FrameFit> FitAgainstCapture(const std::filesystem::path& capture_pat
   return CompareSilhouetteFit(capture, io::ReadMotion(truth_motion),
                               io::ReadMotion(estimate_motion), cameras,
                               observe::SilhouetteError::kDefaultDetailTolerancePx,
-                              truth_motion.string(), estimate_motion.string());
+                              truth_motion.string(), estimate_motion.string(), segmentation);
 }
 
 void AttachSilhouetteFit(const std::vector<FrameFit>& fits, ErrorSummary& summary) {

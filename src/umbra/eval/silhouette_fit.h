@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "umbra/eval/joint_error.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/observe/silhouette_error.h"
@@ -25,21 +26,24 @@ struct FrameFit {
 // Both motions' poses at the frames they share with each other and with the capture, scored
 // against the capture's foreground (clean images, silhouettes, or background subtraction of a
 // colour capture, as umbra track does) in the cameras named by `cameras` (empty: all), at the
-// renderer's level of detail `detail_px`. Each motion is drawn with its own shape. Throws
+// renderer's level of detail `detail_px`, a colour capture segmented by the method
+// `segmentation` (image::MakeSegmenter). Each motion is drawn with its own shape. Throws
 // InputError (naming `truth_name` / `estimate_name`) when they share no frame of the capture,
 // and for a camera the capture does not have.
 std::vector<FrameFit> CompareSilhouetteFit(
     const io::Capture& capture, const io::Motion& truth, const io::Motion& estimate,
     const std::vector<std::string>& cameras = {},
     float detail_px = observe::SilhouetteError::kDefaultDetailTolerancePx,
-    const std::string& truth_name = "truth", const std::string& estimate_name = "estimate");
+    const std::string& truth_name = "truth", const std::string& estimate_name = "estimate",
+    const std::string& segmentation = image::kDefaultSegmentation);
 
 // CompareSilhouetteFit for `umbra eval --capture`: reads the capture (checked as umbra track
 // does, without needing an initial pose), its true motion (capture.toml's groundtruth.motion)
 // and the estimate's motion file. Throws InputError naming the file and what is missing.
-std::vector<FrameFit> FitAgainstCapture(const std::filesystem::path& capture_path,
-                                        const std::filesystem::path& estimate_motion,
-                                        const std::vector<std::string>& cameras = {});
+std::vector<FrameFit> FitAgainstCapture(
+    const std::filesystem::path& capture_path, const std::filesystem::path& estimate_motion,
+    const std::vector<std::string>& cameras = {},
+    const std::string& segmentation = image::kDefaultSegmentation);
 
 // Copies the fits into the summary's frames of the same number (FrameError::estimate_px and
 // truth_px); frames without a fit keep NaN.

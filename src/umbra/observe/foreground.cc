@@ -16,8 +16,16 @@ image::Mask BinaryImageToMask(const cv::Mat& image, const std::string& source) {
   return image::Mask::FromMat(binary, source);
 }
 
-ForegroundSource::ForegroundSource(const io::Capture& capture, std::vector<int> camera_index)
-    : capture_(&capture), camera_index_(std::move(camera_index)) {
+ForegroundSource::ForegroundSource(const io::Capture& capture, std::vector<int> camera_index,
+                                   const std::string& method,
+                                   const image::SegmenterOptions& options,
+                                   const std::string& method_source)
+    : capture_(&capture),
+      camera_index_(std::move(camera_index)),
+      method_(method),
+      options_(options) {
+  image::CheckSegmentationMethod(method_, method_source);
+  options_.fps = capture.fps;
   io::CaptureStream stream;
   if (capture.realism == "clean") {
     stream = io::CaptureStream::kImages;  // the camera images are the silhouettes
@@ -40,27 +48,52 @@ ForegroundSource::ForegroundSource(const io::Capture& capture, std::vector<int> 
                              "' colour capture without a background clip: expected background "
                              "and background_frames (the empty scene) or silhouettes");
     }
-    auto clips = io::OpenFrameSource(capture, io::CaptureStream::kBackground);
-    for (int c : camera_index_) {
-      const io::CaptureCamera& cam = capture.cameras[c];
-      std::vector<cv::Mat> clip;
-      for (int f = 0; f < cam.background_frames; ++f) clip.push_back(clips->Read(f, c));
-      backgrounds_.emplace_back().Train(clip, capture.Resolve(cam.background).string());
-    }
+    Train();
   }
   source_ = io::OpenFrameSource(capture, stream);
 }
 
-std::vector<image::Mask> ForegroundSource::Read(int frame) {
+void ForegroundSource::Train() {
+  const io::Capture& capture = *capture_;
+  segmenters_.clear();
+  auto clips = io::OpenFrameSource(capture, io::CaptureStream::kBackground);
+  for (int c : camera_index_) {
+    const io::CaptureCamera& cam = capture.cameras[c];
+    std::vector<cv::Mat> clip;
+    for (int f = 0; f < cam.background_frames; ++f) clip.push_back(clips->Read(f, c));
+    auto segmenter = image::MakeSegmenter(method_, options_);
+    segmenter->Train(clip, capture.Resolve(cam.background).string());
+    stateful_ = segmenter->stateful();
+    segmenters_.push_back(std::move(segmenter));
+  }
+  next_frame_ = capture.first_frame;
+}
+
+std::vector<image::Mask> ForegroundSource::SegmentFrame(int frame) {
   std::vector<image::Mask> masks;
   for (size_t c = 0; c < camera_index_.size(); ++c) {
     const std::string where =
         capture_->cameras[camera_index_[c]].name + " frame " + std::to_string(frame);
-    const cv::Mat image = source_->Read(frame, camera_index_[c]);
-    masks.push_back(segment_ ? backgrounds_[c].Segment(image, nullptr, where)
-                             : BinaryImageToMask(image, where));
+    masks.push_back(segmenters_[c]->Segment(source_->Read(frame, camera_index_[c]), frame, where));
   }
   return masks;
+}
+
+std::vector<image::Mask> ForegroundSource::Read(int frame) {
+  if (!segment_) {
+    std::vector<image::Mask> masks;
+    for (int c : camera_index_) {
+      const std::string where = capture_->cameras[c].name + " frame " + std::to_string(frame);
+      masks.push_back(BinaryImageToMask(source_->Read(frame, c), where));
+    }
+    return masks;
+  }
+  if (!stateful_) return SegmentFrame(frame);
+  // The mask of `frame` is the one after segmenting first_frame..frame in order.
+  if (frame < next_frame_) Train();
+  while (next_frame_ < frame) SegmentFrame(next_frame_++);
+  next_frame_ = frame + 1;
+  return SegmentFrame(frame);
 }
 
 }  // namespace umbra::observe

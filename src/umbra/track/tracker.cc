@@ -40,6 +40,7 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   j["budget"] = o.budget;
   j["thesis_only"] = o.thesis_only;
   j["detail_px"] = o.detail_px;
+  j["segmentation"] = o.segmentation;
   return j;
 }
 
@@ -73,7 +74,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   const camera::Rig rig = capture.rig.Subset(names, "--cameras");
   // The foreground: binary images, silhouettes, or a background model per camera (trained
   // here, before any tracking).
-  observe::ForegroundSource foreground(capture, camera_index);
+  observe::ForegroundSource foreground(capture, camera_index, options.segmentation);
 
   const int start = options.start < 0 ? capture.first_frame : options.start;
   const int end_of_capture = capture.first_frame + capture.frame_count;

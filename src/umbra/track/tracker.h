@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "umbra/estimate/estimator.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
 #include "umbra/observe/silhouette_error.h"
 
@@ -48,6 +49,9 @@ struct TrackOptions {
   // Draw the estimate over the tracking cameras' images into out/overlays/ as the run goes.
   // Not a setting of the run (it does not change the result): a resume may switch it.
   bool overlays = false;
+  // Background subtraction of colour captures (image::MakeSegmenter: codebook, median, mog2,
+  // knn); recorded in run.json, a resume must use the same.
+  std::string segmentation = image::kDefaultSegmentation;
 };
 
 struct FrameReport {
