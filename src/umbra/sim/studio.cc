@@ -766,6 +766,9 @@ StudioSummary Studio::Write(const fs::path& out) const {
   PrepareOutput(out);
   io::WriteCapture(m.capture, out);
   const fs::path gt = out / "groundtruth";
+  // WriteCapture made it only when the subject's starting shape is the true one.
+  std::error_code gt_ec;
+  fs::create_directories(gt, gt_ec);
   io::WriteMotion(gt / "motion.json", m.truth);
   io::WriteJointTrack(gt / "joints.csv", io::ComputeJointTrack(m.truth));
   io::WriteShapeFile(gt / "shape.json", m.truth.shape);

@@ -279,3 +279,24 @@ TEST(Studio, RetargetsABvhClip) {
 
 }  // namespace
 }  // namespace umbra::sim
+
+namespace umbra::sim {
+namespace {
+
+TEST(Studio, MeanStartShapeWritesTheTruthBesideIt) {
+  StudioOptions o;
+  o.motion = "builtin:walk-circle";
+  o.frames = 1;
+  o.background_frames = 0;
+  o.subject = "random-female";
+  o.start_shape = "mean";
+  const std::filesystem::path out = testing::ScratchDir("studio_mean_start");
+  Simulate(o, out);
+  const io::Capture c = io::ReadCapture(out);
+  EXPECT_EQ(c.subjects[0].shape_file, "subject/start_shape.json");
+  for (const char* f : {"groundtruth/motion.json", "groundtruth/joints.csv", "groundtruth/shape.json"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+}
+
+}  // namespace
+}  // namespace umbra::sim
