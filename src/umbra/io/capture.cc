@@ -410,7 +410,7 @@ int Capture::FindCamera(const std::string& name) const {
   return -1;
 }
 
-void WriteCapture(const Capture& c, const fs::path& dir) {
+std::string CaptureToml(const Capture& c, const fs::path& dir) {
   const std::string toml_path = (dir / "capture.toml").string();
   if (c.rig.size() != c.cameras.size())
     throw InputError(toml_path, "cameras",
@@ -510,8 +510,12 @@ void WriteCapture(const Capture& c, const fs::path& dir) {
     if (!g.shape.empty()) o << "shape = " << Quote(g.shape) << "\n";
     if (!g.notes.empty()) o << "notes = " << Quote(g.notes) << "\n";
   }
-  WriteText(dir / "capture.toml", o.str());
+  return o.str();
+}
 
+void WriteCapture(const Capture& c, const fs::path& dir) {
+  WriteText(dir / "capture.toml", CaptureToml(c, dir));
+  const std::string toml_path = (dir / "capture.toml").string();
   for (std::size_t i = 0; i < c.cameras.size(); ++i) {
     const std::string& file = c.cameras[i].calibration;
     if (file.empty() || file == c.rig_calibration) continue;

@@ -162,6 +162,9 @@ Capture ReadCapture(const std::filesystem::path& path);
 // the caller's. Deterministic: the same capture gives the same bytes. Throws InputError when a
 // file cannot be written or the capture is inconsistent (camera count != rig size).
 void WriteCapture(const Capture& capture, const std::filesystem::path& dir);
+// The capture.toml text WriteCapture writes into `dir` (nothing else is written), for callers
+// that update capture.toml alone, such as umbra init. Throws InputError as WriteCapture.
+std::string CaptureToml(const Capture& capture, const std::filesystem::path& dir);
 
 // The number of frames a video file actually decodes to, by grabbing through it (headers of
 // some AVI files count frames that do not decode). Throws InputError naming the file when it
