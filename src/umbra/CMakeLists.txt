@@ -12,6 +12,7 @@ add_subdirectory(estimate)
 add_subdirectory(observe)
 add_subdirectory(eval)
 add_subdirectory(export)
+add_subdirectory(initialize)
 add_subdirectory(track)
 add_subdirectory(experiment)
 # Test helpers (shared-data paths, test doubles, simulated recordings): used by tests only.
