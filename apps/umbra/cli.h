@@ -43,6 +43,7 @@ Runner AddOverlayCommand(CLI::App& app, GlobalOptions& global);
 Runner AddCaptureCommands(CLI::App& app, GlobalOptions& global);
 Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global);
 Runner AddSegmentCommand(CLI::App& app, GlobalOptions& global);
+Runner AddInitCommand(CLI::App& app, GlobalOptions& global);
 
 // Prints a JSON document on stdout (one line per document, for scripts).
 void PrintJson(const nlohmann::json& j);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
       umbra::cli::AddExperimentCommand(app, global), umbra::cli::AddOverlayCommand(app, global),
       umbra::cli::AddCaptureCommands(app, global),   umbra::cli::AddCalibrateCommands(app, global),
       umbra::cli::AddSegmentCommand(app, global),
+      umbra::cli::AddInitCommand(app, global),
   };
 
   try {
