@@ -63,6 +63,9 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Background subtraction of colour captures: codebook (Kim et al. 2005, the "
                   "thesis's), median, mog2 or knn (docs/segmentation.md)")
       ->capture_default_str();
+  cmd->add_flag("--init,!--no-init", args->options.initialize,
+                "Initialise a capture without an initial pose or shape first (umbra init; "
+                "default on)");
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
   cmd->add_flag("--overlays", args->options.overlays,
@@ -91,6 +94,12 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
     if (global.json) {
       PrintJson(track::ToJson(summary));
     } else if (!global.quiet) {
+      if (summary.initialized)
+        std::printf(
+            "the capture had no initial pose or shape: initialised in %.1f s (stature %.3f m, "
+            "mean IoU %.3f), wrote %s/init.json\n",
+            summary.init_seconds, summary.init_stature_mm / 1000.0, summary.init_mean_iou,
+            summary.out.c_str());
       const int tracked = summary.frames - summary.resumed_frames;
       std::printf(
           "tracked %d frames (%d resumed) in %.1f s, %.2f s per frame, %lld evaluations, %d limb "

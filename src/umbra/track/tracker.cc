@@ -9,8 +9,10 @@
 #include <sstream>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/body/shape_space.h"
 #include "umbra/export/overlay.h"
 #include "umbra/image/mask.h"
+#include "umbra/initialize/initializer.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/io/retarget.h"
@@ -49,22 +51,31 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress) {
   // --- Everything that can be refused is checked before any work starts.
+  // A subject without an initial pose or shape is initialised first (TrackOptions::initialize).
+  const bool initialize =
+      options.initialize && (capture.subjects.empty() || capture.subjects[0].initial_set.empty() ||
+                             !capture.subjects[0].shape);
   io::ValidateOptions validate;
   validate.cameras = options.cameras;
+  validate.require_initial_pose = !initialize;
   io::ValidateCapture(capture, validate);
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
-  if (capture.subjects.empty() || !capture.subjects[0].shape)
+  if (!initialize && (capture.subjects.empty() || !capture.subjects[0].shape))
     throw InputError(capture.Resolve("capture.toml").string(), "key subjects",
                      "no subject shape to track");
-  const io::CaptureSubject& subject = capture.subjects[0];
-  const body::ParameterSet& initial_set =
-      body::ParameterSet::Get(subject.initial_set, "subjects.initial_pose.set");
-  if (subject.initial_values.size() != initial_set.size())
-    throw InputError(capture.Resolve("capture.toml").string(), "key subjects.initial_pose",
-                     "expected " + std::to_string(initial_set.size()) + " values");
-  Eigen::VectorXd pose =
-      initial_set.ConvertTo(io::PoseFromFileUnits(initial_set, subject.initial_values), set);
-  set.Clamp(pose);
+  Eigen::VectorXd pose;
+  body::Shape shape;
+  if (!initialize) {
+    const io::CaptureSubject& subject = capture.subjects[0];
+    const body::ParameterSet& initial_set =
+        body::ParameterSet::Get(subject.initial_set, "subjects.initial_pose.set");
+    if (subject.initial_values.size() != initial_set.size())
+      throw InputError(capture.Resolve("capture.toml").string(), "key subjects.initial_pose",
+                       "expected " + std::to_string(initial_set.size()) + " values");
+    pose = initial_set.ConvertTo(io::PoseFromFileUnits(initial_set, subject.initial_values), set);
+    set.Clamp(pose);
+    shape = *subject.shape;
+  }
 
   std::vector<std::string> names = options.cameras;
   if (names.empty())
@@ -92,15 +103,50 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
 
   fs::create_directories(out);
-  const Json settings = RunSettings(capture, options, start, count, names);
+  Json settings = RunSettings(capture, options, start, count, names);
+  if (initialize) settings["initialize"] = true;  // only then, so older runs still resume
+  TrackSummary summary;
+  if (initialize) {
+    // The initialisation of an earlier, interrupted run is kept: the checkpoint's particles were
+    // drawn with its shape.
+    const fs::path init_file = out / "init.json";
+    const bool resuming = options.resume && fs::exists(out / "checkpoint.bin");
+    if (resuming && fs::exists(init_file)) {
+      const io::Motion init = io::ReadMotion(init_file);
+      shape = init.shape;
+      pose = init.set->ConvertTo(init.poses.at(0), set);
+    } else {
+      initialize::InitOptions o;
+      o.cameras = names;
+      o.frame = start;
+      o.seed = options.seed;
+      o.threads = options.threads;
+      o.detail_px = options.detail_px;
+      const initialize::InitResult r = initialize::Initialize(capture, o);
+      io::Motion init;
+      init.set = &body::ParameterSet::Tracking();
+      init.fps = capture.fps;
+      init.first_frame = start;
+      init.shape = r.shape;
+      init.poses = {r.pose};
+      io::WriteMotion(out / "init.json.tmp", init);
+      fs::rename(out / "init.json.tmp", init_file);
+      shape = r.shape;
+      pose = body::ParameterSet::Tracking().ConvertTo(r.pose, set);
+      summary.init_seconds = r.seconds;
+      summary.init_mean_iou = r.mean_iou;
+    }
+    set.Clamp(pose);
+    summary.initialized = true;
+    summary.init_stature_mm = body::NullPoseStature(body::BodyModel(shape));
+  }
   io::Motion motion;
   motion.set = &set;
   motion.fps = capture.fps;
   motion.first_frame = start;
-  motion.shape = *subject.shape;
+  motion.shape = shape;
   int next = start;
   std::vector<double> errors;  // FrameResult::estimate_error per finished frame
-  TrackSummary summary;
   summary.out = out;
   if (options.resume && fs::exists(out / "checkpoint.bin")) {
     io::CheckSameRunSettings(out / "run.json", io::ReadRunSettings(out / "run.json"), settings);
@@ -239,6 +285,11 @@ nlohmann::json ToJson(const TrackSummary& s) {
                       {"out", s.out.string()},  {"trc", (s.out / "motion.trc").string()},
                       {"warnings", s.warnings}};
   if (!s.contact_sheet.empty()) j["contact_sheet"] = s.contact_sheet.string();
+  if (s.initialized)
+    j["init"] = {{"seconds", s.init_seconds},
+                 {"stature_mm", s.init_stature_mm},
+                 {"mean_iou", s.init_mean_iou},
+                 {"file", (s.out / "init.json").string()}};
   return j;
 }
 

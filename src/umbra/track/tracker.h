@@ -14,6 +14,8 @@
 //                  images per frame as it is estimated, the videos and the contact sheet at the
 //                  end (export/overlay.h)
 //   run.json       the settings of the run (a resume must use the same)
+//   init.json      when the capture had no initial pose or shape: the shape and first pose the
+//                  automatic initialisation found (a one-frame motion file)
 // Nothing is rewritten whole per frame, so the cost of a frame does not grow with the
 // recording's length; frames are read one at a time.
 #pragma once
@@ -52,6 +54,11 @@ struct TrackOptions {
   // Background subtraction of colour captures (image::MakeSegmenter: codebook, median, mog2,
   // knn); recorded in run.json, a resume must use the same.
   std::string segmentation = image::kDefaultSegmentation;
+  // A capture whose subject has no initial pose or no shape is initialised first, from the
+  // silhouettes alone (initialize/initializer.h, umbra init), with this run's cameras, start
+  // frame, seed and threads; the result goes to init.json in the output folder (the capture is
+  // not changed). false: such a capture is refused.
+  bool initialize = true;
 };
 
 struct FrameReport {
@@ -68,6 +75,11 @@ struct TrackSummary {
   std::int64_t evaluations = 0;
   int restarts = 0;  // limbs whose global search replaced the estimate's (stats.csv restarts)
   int retries = 0;   // frames sampled a second time ([retry]; stats.csv retried)
+  // The automatic initialisation, when the capture needed one (TrackOptions::initialize).
+  bool initialized = false;
+  double init_seconds = 0;     // 0 when a resume took it from init.json
+  double init_stature_mm = 0;  // of the shape found
+  double init_mean_iou = 0;    // of the first pose found (0 on a resume)
   std::filesystem::path out;
   std::filesystem::path contact_sheet;  // overlays/contact_sheet.png; empty without overlays
   // What went wrong on the side (an overlay that could not be drawn: tracking goes on without

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "umbra/body/shape_space.h"
 #include "umbra/estimate/strategy.h"
 #include "umbra/eval/joint_error.h"
 #include "umbra/io/joint_track.h"
@@ -15,6 +16,7 @@
 #include "umbra/io/trc.h"
 #include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::track {
@@ -258,6 +260,69 @@ TEST(TrackerBadArg, MissingFrameIsRefusedBeforeWork) {
   const fs::path out = testing::ScratchDir("tracker_missing_out");
   EXPECT_THROW(Track(capture, out, Small()), InputError);
   EXPECT_FALSE(fs::exists(out / "joints.csv"));  // nothing was started
+}
+
+}  // namespace
+}  // namespace umbra::track
+
+namespace umbra::track {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The recording without its subject's initial pose and shape.
+fs::path BareRecording() {
+  static const fs::path dir = [] {
+    const fs::path d = testing::ScratchDir("tracker_bare");
+    fs::copy(testing::CleanWalkRecording("tracker_bare_src", 3, 3), d, fs::copy_options::recursive);
+    io::Capture c = io::ReadCapture(d);
+    c.subjects.clear();
+    std::ofstream(d / "capture.toml") << io::CaptureToml(c, d);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(Tracker, InitialisesACaptureWithoutInitialPoseAndResumesWithTheSameShape) {
+  const io::Capture capture = io::ReadCapture(BareRecording());
+  ASSERT_TRUE(capture.subjects.empty());
+  TrackOptions o;
+  o.budget = 1500;
+  o.frames = 1;
+  const fs::path out = testing::ScratchDir("tracker_init_out");
+  const TrackSummary s = Track(capture, out, o);
+  EXPECT_TRUE(s.initialized);
+  EXPECT_GT(s.init_seconds, 0.0);
+  EXPECT_GT(s.init_mean_iou, 0.8);  // clean silhouettes of three cameras
+  ASSERT_TRUE(fs::exists(out / "init.json"));
+  const io::Motion init = io::ReadMotion(out / "init.json");
+  EXPECT_NEAR(s.init_stature_mm, body::NullPoseStature(body::BodyModel(init.shape)), 1e-6);
+  // The tracked first frame follows the truth (the project's 40 mm for the initial pose).
+  const auto e =
+      eval::CompareJointTracks(io::ReadJointTrack(capture.Resolve(capture.groundtruth.joints)),
+                               io::ReadJointTrack(out / "joints.csv"));
+  EXPECT_LT(e.mean_mm, 40.0);
+  // The motion carries the shape found; a resume keeps it and does not initialise again.
+  EXPECT_EQ(io::ReadMotion(out / "motion.json").shape.lengths, init.shape.lengths);
+  std::string settings = ReadWholeFile(out / "run.json");
+  settings.replace(settings.find("\"frames\": 1"), 11, "\"frames\": 2");
+  std::ofstream(out / "run.json") << settings;
+  o.frames = 2;
+  o.resume = true;
+  const TrackSummary resumed = Track(capture, out, o);
+  EXPECT_EQ(resumed.resumed_frames, 1);
+  EXPECT_TRUE(resumed.initialized);
+  EXPECT_EQ(resumed.init_seconds, 0.0);
+  EXPECT_EQ(io::ReadMotion(out / "motion.json").shape.lengths, init.shape.lengths);
+}
+
+TEST(TrackerBadArg, WithoutInitialisationACaptureWithoutInitialPoseIsRefused) {
+  const io::Capture capture = io::ReadCapture(BareRecording());
+  TrackOptions o;
+  o.initialize = false;
+  const fs::path out = testing::ScratchDir("tracker_noinit_out");
+  EXPECT_THROW(Track(capture, out, o), InputError);
+  EXPECT_FALSE(fs::exists(out / "joints.csv"));
 }
 
 }  // namespace
