@@ -294,7 +294,8 @@ TEST(Studio, MeanStartShapeWritesTheTruthBesideIt) {
   Simulate(o, out);
   const io::Capture c = io::ReadCapture(out);
   EXPECT_EQ(c.subjects[0].shape_file, "subject/start_shape.json");
-  for (const char* f : {"groundtruth/motion.json", "groundtruth/joints.csv", "groundtruth/shape.json"})
+  for (const char* f :
+       {"groundtruth/motion.json", "groundtruth/joints.csv", "groundtruth/shape.json"})
     EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
 }
 
