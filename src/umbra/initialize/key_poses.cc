@@ -98,6 +98,18 @@ std::vector<KeyPose> Make() {
     b.Arm(true, 0, 90, 5).Arm(false, 0, 90, 5);
     poses.push_back({"arms-out", b.Done()});
   }
+  // One arm overhead (waving, reaching up, throwing), the other hanging.
+  for (const bool left : {true, false}) {
+    Builder b;
+    b.Arm(left, 0, 165, 10);
+    poses.push_back({left ? "left-arm-raised" : "right-arm-raised", b.Done()});
+  }
+  // Both arms reaching forwards at shoulder height (pushing, carrying, reaching out).
+  {
+    Builder b;
+    b.Arm(true, 85, 10, 10).Arm(false, 85, 10, 10);
+    poses.push_back({"arms-forward", b.Done()});
+  }
   // Bent over at the hips as in picking something up (the studio's builtin "bend").
   {
     Builder b;

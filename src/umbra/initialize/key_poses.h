@@ -19,8 +19,9 @@ struct KeyPose {
 };
 
 // standing, walking-left (left foot forward), walking-right, seated, arms-raised (both arms
-// overhead), arms-out (both arms stretched sideways) and bent-over. Every pose is within the
-// joint limits of the tracking set.
+// overhead), arms-out (both arms stretched sideways), left-arm-raised, right-arm-raised,
+// arms-forward (both reaching forwards at shoulder height) and bent-over. Every pose is within
+// the joint limits of the tracking set.
 const std::vector<KeyPose>& KeyPoses();
 
 // `key` turned to `heading` (radians about world z, 0 = facing +x) and moved so that the pelvis

@@ -69,6 +69,19 @@ TEST(KeyPoses, LookLikeTheirNames) {
   const auto raised = Joints(Get("arms-raised").pose);
   for (const int wrist : {body::kHAL, body::kHAR})
     EXPECT_GT(raised[wrist].z(), raised[body::kNumParts + body::kKO0].z());
+  // One arm raised: its wrist above the head, the other's below the shoulders.
+  const auto left_up = Joints(Get("left-arm-raised").pose);
+  EXPECT_GT(left_up[body::kHAL].z(), left_up[body::kNumParts + body::kKO0].z());
+  EXPECT_LT(left_up[body::kHAR].z(), left_up[body::kOAR].z() - 300.0);
+  const auto right_up = Joints(Get("right-arm-raised").pose);
+  EXPECT_GT(right_up[body::kHAR].z(), right_up[body::kNumParts + body::kKO0].z());
+  // Arms forward: the wrists well ahead of the shoulders, near their height.
+  const auto forward = Joints(Get("arms-forward").pose);
+  for (const int side : {0, 1}) {
+    const int wrist = side ? body::kHAR : body::kHAL, shoulder = side ? body::kOAR : body::kOAL;
+    EXPECT_GT(forward[wrist].x() - forward[shoulder].x(), 450.0);
+    EXPECT_NEAR(forward[wrist].z(), forward[shoulder].z(), 150.0);
+  }
   // Bent over: the head forward of the pelvis and lower than standing.
   const auto bent = Joints(Get("bent-over").pose);
   EXPECT_GT(bent[body::kNumParts + body::kKO0].x(), 250.0);
