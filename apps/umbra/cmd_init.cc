@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "cli.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/initialize/initializer.h"
 #include "umbra/io/capture.h"
 #include "umbra/io/motion_file.h"
@@ -40,6 +41,9 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--motion", args->motion,
                   "Also write the first pose and the shape as a one-frame motion file (for "
                   "umbra joints, export-bvh, eval)");
+  cmd->add_option("--segmentation", args->options.segmentation,
+                  "Background subtraction of a colour capture: codebook, median, mog2 or knn")
+      ->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
   cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
       ->check(NonNegative());
@@ -49,6 +53,7 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
     const io::Capture capture = io::ReadCapture(args->capture);
+    image::CheckSegmentationMethod(args->options.segmentation, "--segmentation");
     initialize::InitOptions options = args->options;
     const bool keep_pose = initialize::HasInitialPose(capture) && !args->force;
     const bool keep_shape = initialize::HasShape(capture) && !args->force;

@@ -304,8 +304,8 @@ double PoseHeight(const body::BodyModel& model, const Eigen::VectorXd& pose) {
 // no error history to compare with.
 std::unique_ptr<estimate::Estimator> WideBihs(double cap_deg, double translation_mm, int budget) {
   estimate::StrategyConfig config = estimate::BuiltinStrategy("bihs");
-  config.cap_deg = cap_deg;
-  config.translation_cap_mm = translation_mm;
+  config.sampler.cap_deg = cap_deg;
+  config.sampler.translation_cap_mm = translation_mm;
   config.retry.error_ratio = 0;
   estimate::EstimatorOptions options;
   options.budget = budget;
@@ -439,7 +439,7 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
       std::min(last, frame0 + std::max(1, static_cast<int>(std::lround(0.5 * capture.fps))));
 
   stage("segmenting");
-  observe::ForegroundSource source(capture, camera_index);
+  observe::ForegroundSource source(capture, camera_index, options.segmentation);
   std::map<int, std::vector<image::Mask>> masks;
   std::set<int> needed(shape_frames.begin(), shape_frames.end());
   needed.insert(travel_frame);

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "umbra/body/body_model.h"
+#include "umbra/image/segmenter.h"
 #include "umbra/initialize/visual_hull.h"
 #include "umbra/io/capture.h"
 
@@ -53,6 +54,8 @@ struct InitOptions {
   std::uint64_t seed = 1;
   int threads = 0;  // 0 = all cores
   float detail_px = 1.0f;
+  // Background subtraction of a colour capture (image::MakeSegmenter; the tracking run's).
+  std::string segmentation = image::kDefaultSegmentation;
   // Called when a stage starts ("segmenting", "footprint", "candidates", "refining", "shape",
   // "final").
   std::function<void(const std::string& stage)> progress;

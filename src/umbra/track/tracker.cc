@@ -121,6 +121,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
       o.frame = start;
       o.seed = options.seed;
       o.threads = options.threads;
+      o.segmentation = options.segmentation;
       o.detail_px = options.detail_px;
       const initialize::InitResult r = initialize::Initialize(capture, o);
       io::Motion init;
