@@ -12,6 +12,8 @@ packages=(
   libtbb-dev libcli11-dev libspdlog-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
   libceres-dev libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # header-only k-d tree (the motion graph's spatial index, src/umbra/learn)
+  libnanoflann-dev
 )
 
 missing=()

@@ -17,7 +17,9 @@ namespace {
 using body::FindJointPoint;
 
 // umbra joint point -> BVH joint names in the CMU MotionBuilder, ASF (16_01) and DAZ-style
-// conversions, compared case-insensitively. A BVH joint sits at the start of its bone.
+// conversions and on the 100-joint CC_Base rig of Character Creator / iClone (whose twist,
+// share, finger, toe and face bones are not used), compared case-insensitively. A BVH joint sits at
+// the start of its bone.
 struct NameRule {
   const char* umbra;
   std::vector<const char*> bvh;
@@ -25,21 +27,21 @@ struct NameRule {
 };
 const std::vector<NameRule>& NameRules() {
   static const std::vector<NameRule> rules = {
-      {"OSL", {"LeftUpLeg", "lfemur", "lThigh"}, 1.0},
-      {"USL", {"LeftLeg", "ltibia", "lShin"}, 1.0},
-      {"FUL", {"LeftFoot", "lfoot"}, 1.0},
-      {"FBL", {"LeftToeBase", "ltoes"}, 0.5},
-      {"OSR", {"RightUpLeg", "rfemur", "rThigh"}, 1.0},
-      {"USR", {"RightLeg", "rtibia", "rShin"}, 1.0},
-      {"FUR", {"RightFoot", "rfoot"}, 1.0},
-      {"FBR", {"RightToeBase", "rtoes"}, 0.5},
-      {"OAL", {"LeftArm", "lhumerus", "lShldr"}, 1.0},
-      {"UAL", {"LeftForeArm", "lradius", "lForeArm"}, 1.0},
-      {"HAL", {"LeftHand", "lwrist", "lHand"}, 1.0},
-      {"OAR", {"RightArm", "rhumerus", "rShldr"}, 1.0},
-      {"UAR", {"RightForeArm", "rradius", "rForeArm"}, 1.0},
-      {"HAR", {"RightHand", "rwrist", "rHand"}, 1.0},
-      {"KO", {"Head", "head"}, 0.5},
+      {"OSL", {"LeftUpLeg", "lfemur", "lThigh", "CC_Base_L_Thigh"}, 1.0},
+      {"USL", {"LeftLeg", "ltibia", "lShin", "CC_Base_L_Calf"}, 1.0},
+      {"FUL", {"LeftFoot", "lfoot", "CC_Base_L_Foot"}, 1.0},
+      {"FBL", {"LeftToeBase", "ltoes", "CC_Base_L_ToeBase"}, 0.5},
+      {"OSR", {"RightUpLeg", "rfemur", "rThigh", "CC_Base_R_Thigh"}, 1.0},
+      {"USR", {"RightLeg", "rtibia", "rShin", "CC_Base_R_Calf"}, 1.0},
+      {"FUR", {"RightFoot", "rfoot", "CC_Base_R_Foot"}, 1.0},
+      {"FBR", {"RightToeBase", "rtoes", "CC_Base_R_ToeBase"}, 0.5},
+      {"OAL", {"LeftArm", "lhumerus", "lShldr", "CC_Base_L_Upperarm"}, 1.0},
+      {"UAL", {"LeftForeArm", "lradius", "lForeArm", "CC_Base_L_Forearm"}, 1.0},
+      {"HAL", {"LeftHand", "lwrist", "lHand", "CC_Base_L_Hand"}, 1.0},
+      {"OAR", {"RightArm", "rhumerus", "rShldr", "CC_Base_R_Upperarm"}, 1.0},
+      {"UAR", {"RightForeArm", "rradius", "rForeArm", "CC_Base_R_Forearm"}, 1.0},
+      {"HAR", {"RightHand", "rwrist", "rHand", "CC_Base_R_Hand"}, 1.0},
+      {"KO", {"Head", "head", "CC_Base_Head"}, 0.5},
   };
   return rules;
 }
@@ -218,7 +220,7 @@ std::vector<JointCorrespondence> MatchJoints(const BvhMotion& bvh, const std::st
   if (!missing.empty())
     throw InputError(source, "HIERARCHY",
                      "cannot find the BVH joints for " + missing +
-                         "; expected CMU MotionBuilder, ASF or DAZ-style joint names");
+                         "; expected CMU MotionBuilder, ASF, DAZ-style or CC_Base joint names");
   return pairs;
 }
 
@@ -324,6 +326,7 @@ RetargetResult Retarget(const BvhMotion& source_motion, const std::string& sourc
   }
   result.motion.set = &set;
   result.motion.fps = bvh.fps();
+  result.source_start_s = rest_frames / source_motion.fps() + start / bvh.fps();
   result.motion.first_frame = start;
   result.motion.shape = shape;
   result.targets.names.clear();

@@ -52,12 +52,15 @@ struct RetargetResult {
   std::vector<double> mean_residual_mm;  // per frame, over the corresponding joints
   std::vector<double> max_residual_mm;   // per frame
   JointTrack targets;                    // the BVH joints, in umbra's world frame and mm
+  // Time in the BVH file of the motion's first frame: the dropped rest pose plus `start`
+  // (for aligning annotations made on the file's frames).
+  double source_start_s = 0;
   double MeanResidual() const;
 };
 
 // Finds umbra's joints in a BVH skeleton by name (the CMU MotionBuilder, ASF and DAZ-style
-// conventions). Throws InputError naming `source` when fewer than the legs, arms and head
-// can be matched.
+// conventions, and the CC_Base rig of Character Creator). Throws InputError naming `source` when
+// fewer than the legs, arms and head can be matched.
 std::vector<JointCorrespondence> MatchJoints(const BvhMotion& bvh, const std::string& source);
 
 // The number of leading frames that are a rest pose and its blend into the motion (the T-pose
