@@ -1,6 +1,9 @@
 #include "umbra/learn/snippet.h"
 
+#include <immintrin.h>
+
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "umbra/util/error.h"
@@ -47,16 +50,78 @@ std::vector<float> MakeSnippet(const std::vector<const PoseJoints*>& poses) {
 }
 
 namespace {
-// Sum of joint distances over joints [begin, end) of the three coordinate blocks.
-inline float JointDistanceSum(const float* a, const float* b, int n, int begin, int end) {
-  using Map = Eigen::Map<const Eigen::ArrayXf>;
-  const int len = end - begin;
-  const auto dx = Map(a + begin, len) - Map(b + begin, len);
-  const auto dy = Map(a + n + begin, len) - Map(b + n + begin, len);
-  const auto dz = Map(a + 2 * n + begin, len) - Map(b + 2 * n + begin, len);
-  return (dx.square() + dy.square() + dz.square()).sqrt().sum();
+
+// Sum of joint distances over joints [begin, end) of the three coordinate blocks, in eight
+// float lanes: lane l adds the joints begin + 8 i + l, the lanes are summed pairwise. The AVX2
+// and the SSE2 variant perform the same IEEE operations in the same order (sqrt is exactly
+// rounded, nothing is contracted), so every machine computes the same distances.
+inline float SumLanes(const float lanes[8]) {
+  return ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) +
+         ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7]));
 }
+
+inline void AddTail(const float* a, const float* b, int n, int k, int end, float lanes[8]) {
+  for (int l = 0; k < end; ++k, ++l) {
+    const float dx = a[k] - b[k], dy = a[n + k] - b[n + k], dz = a[2 * n + k] - b[2 * n + k];
+    lanes[l] += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+}
+
+__attribute__((target("avx2"))) float JointDistanceSumAvx2(const float* a, const float* b, int n,
+                                                           int begin, int end) {
+  __m256 acc = _mm256_setzero_ps();
+  int k = begin;
+  for (; k + 8 <= end; k += 8) {
+    const __m256 dx = _mm256_sub_ps(_mm256_loadu_ps(a + k), _mm256_loadu_ps(b + k));
+    const __m256 dy = _mm256_sub_ps(_mm256_loadu_ps(a + n + k), _mm256_loadu_ps(b + n + k));
+    const __m256 dz = _mm256_sub_ps(_mm256_loadu_ps(a + 2 * n + k), _mm256_loadu_ps(b + 2 * n + k));
+    const __m256 sq = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                    _mm256_mul_ps(dz, dz));
+    acc = _mm256_add_ps(acc, _mm256_sqrt_ps(sq));
+  }
+  alignas(32) float lanes[8];
+  _mm256_store_ps(lanes, acc);
+  AddTail(a, b, n, k, end, lanes);
+  return SumLanes(lanes);
+}
+
+float JointDistanceSumSse2(const float* a, const float* b, int n, int begin, int end) {
+  __m128 lo = _mm_setzero_ps(), hi = _mm_setzero_ps();
+  int k = begin;
+  auto lane4 = [&](int at) {
+    const __m128 dx = _mm_sub_ps(_mm_loadu_ps(a + at), _mm_loadu_ps(b + at));
+    const __m128 dy = _mm_sub_ps(_mm_loadu_ps(a + n + at), _mm_loadu_ps(b + n + at));
+    const __m128 dz = _mm_sub_ps(_mm_loadu_ps(a + 2 * n + at), _mm_loadu_ps(b + 2 * n + at));
+    return _mm_sqrt_ps(
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+  };
+  for (; k + 8 <= end; k += 8) {
+    lo = _mm_add_ps(lo, lane4(k));
+    hi = _mm_add_ps(hi, lane4(k + 4));
+  }
+  alignas(16) float lanes[8];
+  _mm_store_ps(lanes, lo);
+  _mm_store_ps(lanes + 4, hi);
+  AddTail(a, b, n, k, end, lanes);
+  return SumLanes(lanes);
+}
+
+const bool kHaveAvx2 = __builtin_cpu_supports("avx2");
+
+inline float JointDistanceSum(const float* a, const float* b, int n, int begin, int end) {
+  return kHaveAvx2 ? JointDistanceSumAvx2(a, b, n, begin, end)
+                   : JointDistanceSumSse2(a, b, n, begin, end);
+}
+
 }  // namespace
+
+namespace detail {
+bool HaveAvx2() { return kHaveAvx2; }
+float JointDistanceSum(const float* a, const float* b, int n, int begin, int end, bool avx2) {
+  return avx2 ? JointDistanceSumAvx2(a, b, n, begin, end)
+              : JointDistanceSumSse2(a, b, n, begin, end);
+}
+}  // namespace detail
 
 double SnippetDistance(const float* a, const float* b, int size) {
   return SnippetDistanceBounded(a, b, size, std::numeric_limits<double>::infinity());
@@ -65,13 +130,12 @@ double SnippetDistance(const float* a, const float* b, int size) {
 double SnippetDistanceBounded(const float* a, const float* b, int size, double bound) {
   const int n = size / 3;
   const double limit = bound * n;
-  double sum = 0;
-  // Pose by pose, so that the early exit and the full distance add in the same order.
-  for (int begin = 0; begin < n; begin += kSnippetJoints) {
-    sum += JointDistanceSum(a, b, n, begin, std::min(n, begin + kSnippetJoints));
-    if (sum > limit) return sum / n;
-  }
-  return sum / n;
+  // The newest poses first (they differ most between unrelated snippets), then the rest: two
+  // passes, so that the early exit and the full distance add in the same order.
+  const int split = n > 2 * kSnippetJoints ? n - 2 * kSnippetJoints : 0;
+  const double newest = JointDistanceSum(a, b, n, split, n);
+  if (newest > limit || split == 0) return newest / n;
+  return (newest + JointDistanceSum(a, b, n, 0, split)) / n;
 }
 
 MotionHistory::MotionHistory(int length, double min_step_mm)

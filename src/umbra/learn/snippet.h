@@ -64,6 +64,13 @@ double SnippetDistance(const float* a, const float* b, int size);
 // any value above it.
 double SnippetDistanceBounded(const float* a, const float* b, int size, double bound);
 
+namespace detail {
+// The two implementations behind SnippetDistance (AVX2 where the processor has it, else SSE2),
+// exposed for the test that they agree bit for bit.
+bool HaveAvx2();
+float JointDistanceSum(const float* a, const float* b, int n, int begin, int end, bool avx2);
+}  // namespace detail
+
 // The recent motion history of a tracked or replayed sequence (6.1.1, 6.1.2): a pose is kept
 // when it moved at least `min_step_mm` from the last kept one; the snippet is built from the
 // last `length` kept poses, padded with duplicates of the oldest when fewer exist.

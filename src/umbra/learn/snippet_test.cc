@@ -100,6 +100,19 @@ TEST(Snippet, DistanceIsTheMeanJointDistance) {
   EXPECT_GT(SnippetDistanceBounded(a.data(), b.data(), SnippetSize(7), 0.5), 0.5);
 }
 
+TEST(Snippet, Avx2AndSse2DistancesAgreeBitForBit) {
+  if (!detail::HaveAvx2()) GTEST_SKIP() << "no AVX2 on this processor";
+  std::vector<float> a(3 * 200), b(3 * 200);
+  for (size_t i = 0; i < a.size(); ++i) {
+    a[i] = std::sin(0.37 * i) * 900.0f;
+    b[i] = std::cos(0.11 * i) * 700.0f;
+  }
+  for (int begin : {0, 3, 56})
+    for (int end : {200, 140, 61})
+      EXPECT_EQ(detail::JointDistanceSum(a.data(), b.data(), 200, begin, end, true),
+                detail::JointDistanceSum(a.data(), b.data(), 200, begin, end, false));
+}
+
 TEST(MotionHistory, DropsPosesThatMovedLessThanTwoCentimetres) {
   const io::Motion walk = sim::MakeBuiltinMotion("walk-circle", body::Shape::MeanMale());
   const JointComputer joints(*walk.set);
