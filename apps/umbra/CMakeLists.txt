@@ -1,8 +1,8 @@
 add_executable(umbra main.cc cmd_model.cc cmd_import_bvh.cc cmd_export.cc cmd_eval.cc
   cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc cmd_capture.cc cmd_calibrate.cc
-  cmd_segment.cc cmd_init.cc)
+  cmd_segment.cc cmd_init.cc cmd_graph.cc cmd_labels.cc cmd_experiment_learn.cc)
 target_link_libraries(umbra PRIVATE umbra::io umbra::body umbra::eval umbra::sim umbra::track
-  umbra::experiment umbra::export umbra::initialize CLI11::CLI11 spdlog::spdlog
+  umbra::experiment umbra::export umbra::initialize umbra::learn CLI11::CLI11 spdlog::spdlog
   nlohmann_json::nlohmann_json)
 
 # Bad command-line values are refused with a message naming the option (no capture is read).

@@ -44,6 +44,11 @@ Runner AddCaptureCommands(CLI::App& app, GlobalOptions& global);
 Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global);
 Runner AddSegmentCommand(CLI::App& app, GlobalOptions& global);
 Runner AddInitCommand(CLI::App& app, GlobalOptions& global);
+Runner AddGraphCommands(CLI::App& app, GlobalOptions& global);
+Runner AddLabelCommands(CLI::App& app, GlobalOptions& global);
+// `umbra experiment activities` and `umbra experiment motion-model` (thesis 6.2), registered on
+// the experiment command.
+Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global);
 
 // Prints a JSON document on stdout (one line per document, for scripts).
 void PrintJson(const nlohmann::json& j);

@@ -1,8 +1,10 @@
-// umbra experiment --out DIR [--clips A.bvh,B.bvh] [--experiments cameras,upper,full,adaptive]
+// umbra experiment [thesis] --out DIR [--clips A.bvh,B.bvh] [--experiments cameras,upper,...]
+// umbra experiment activities ... | motion-model ...   (cmd_experiment_learn.cc)
 #include <iostream>
 
 #include "cli.h"
 #include "umbra/experiment/experiment.h"
+#include "umbra/util/error.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -14,7 +16,8 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
       "experiment",
       "Reproduce the thesis's simulation experiments (4.6.1): camera count, sampling strategies "
       "at equal budgets on upper-body and full-body motion, adaptive sample sets");
-  cmd->add_option("--out", *out, "Output folder (results.md, results.csv, plots/)")->required();
+  // Without a subcommand (or with "thesis") the chapter-4 experiments run; --out is then required.
+  cmd->add_option("--out", *out, "Output folder (results.md, results.csv, plots/)");
   cmd->add_option("--clips", o->clips,
                   "Full-body clips (BVH, motion file or builtin:NAME), comma separated")
       ->delimiter(',')
@@ -30,9 +33,15 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress output");
+  CLI::App* thesis = cmd->add_subcommand(
+      "thesis", "The chapter-4 simulation experiments (the default; takes the options above)");
+  thesis->fallthrough();  // its options are the parent's
+  const Runner learn_experiments = AddLearnExperiments(cmd, global);
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
+    if (const int rc = learn_experiments(); rc >= 0) return rc;
+    if (out->empty()) throw InputError("--out", "", "expected an output folder");
     o->out = *out;
     o->progress = [&](const std::string& run, int done, int total) {
       if (!global.quiet)

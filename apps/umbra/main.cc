@@ -27,6 +27,8 @@ int main(int argc, char** argv) {
       umbra::cli::AddCaptureCommands(app, global),   umbra::cli::AddCalibrateCommands(app, global),
       umbra::cli::AddSegmentCommand(app, global),
       umbra::cli::AddInitCommand(app, global),
+      umbra::cli::AddGraphCommands(app, global),
+      umbra::cli::AddLabelCommands(app, global),
   };
 
   try {

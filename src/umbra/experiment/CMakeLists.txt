@@ -1,3 +1,3 @@
-umbra_add_module(experiment SOURCES experiment.cc
-  DEPS umbra::sim umbra::track umbra::eval
+umbra_add_module(experiment SOURCES experiment.cc activities.cc
+  DEPS umbra::sim umbra::track umbra::eval umbra::learn
   PRIVATE_DEPS ${OpenCV_LIBS})

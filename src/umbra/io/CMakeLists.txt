@@ -9,6 +9,6 @@ umbra_add_module(io
 umbra_add_test(umbra_io_test
   SOURCES bvh_test.cc bvh_badarg_test.cc joint_track_test.cc motion_file_test.cc retarget_test.cc
     io_badarg_test.cc capture_test.cc capture_badarg_test.cc run_files_test.cc load_motion_test.cc
-    trc_test.cc
+    trc_test.cc retarget_cc_test.cc
     capture_builder_test.cc capture_builder_badarg_test.cc
   DEPS umbra::io ${OpenCV_LIBS} GTest::gmock)
