@@ -1,6 +1,6 @@
 add_executable(umbra main.cc cmd_model.cc cmd_import_bvh.cc cmd_export.cc cmd_eval.cc
   cmd_simulate.cc cmd_track.cc cmd_experiment.cc cmd_overlay.cc cmd_capture.cc cmd_calibrate.cc
-  cmd_segment.cc cmd_init.cc cmd_graph.cc cmd_labels.cc cmd_experiment_learn.cc)
+  cmd_segment.cc cmd_init.cc cmd_graph.cc cmd_labels.cc cmd_experiment_learn.cc cmd_sequence.cc)
 target_link_libraries(umbra PRIVATE umbra::io umbra::body umbra::eval umbra::sim umbra::track
   umbra::experiment umbra::export umbra::initialize umbra::learn CLI11::CLI11 spdlog::spdlog
   nlohmann_json::nlohmann_json)
@@ -103,4 +103,50 @@ if(UMBRA_BUILD_TESTS)
     set_tests_properties(UmbraCli.CalibrateCheckUuSeatedAlternative PROPERTIES
       PASS_REGULAR_EXPRESSION "\\],\"ok\":false,\"tolerance\":0.05")
   endif()
+endif()
+
+# The chapter-6 commands refuse bad files and values with a message naming them.
+if(UMBRA_BUILD_TESTS)
+  set(UMBRA_NO_FILE ${CMAKE_CURRENT_BINARY_DIR}/no-such-file)
+  add_test(NAME UmbraCliBadArg.GraphInfoMissing COMMAND umbra graph info ${UMBRA_NO_FILE}.umg)
+  set_tests_properties(UmbraCliBadArg.GraphInfoMissing PROPERTIES
+    PASS_REGULAR_EXPRESSION "no-such-file.umg: cannot open the motion graph")
+  add_test(NAME UmbraCliBadArg.GraphInfoNotAGraph COMMAND umbra graph info ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(UmbraCliBadArg.GraphInfoNotAGraph PROPERTIES
+    PASS_REGULAR_EXPRESSION "README.md, byte 0: not an umbra motion graph")
+  add_test(NAME UmbraCliBadArg.GraphBuildMissingInput COMMAND umbra graph build ${UMBRA_NO_FILE}.json --out unused.umg)
+  set_tests_properties(UmbraCliBadArg.GraphBuildMissingInput PROPERTIES
+    PASS_REGULAR_EXPRESSION "no-such-file.json: no such file or folder")
+  add_test(NAME UmbraCliBadArg.GraphBuildEpsSn COMMAND umbra graph build builtin:wave --out unused.umg --eps-sn -3)
+  set_tests_properties(UmbraCliBadArg.GraphBuildEpsSn PROPERTIES
+    PASS_REGULAR_EXPRESSION "--eps-sn: expected a finite number >= 0, got '-3'")
+  add_test(NAME UmbraCliBadArg.GraphBuildSet COMMAND umbra graph build builtin:wave --out unused.umg --set nope)
+  set_tests_properties(UmbraCliBadArg.GraphBuildSet PROPERTIES PASS_REGULAR_EXPRESSION "--set")
+  add_test(NAME UmbraCliBadArg.GraphBuildBadLabels
+    COMMAND umbra graph build builtin:wave --labels ${PROJECT_SOURCE_DIR}/README.md --out unused.umg)
+  set_tests_properties(UmbraCliBadArg.GraphBuildBadLabels PROPERTIES
+    PASS_REGULAR_EXPRESSION "README.md, line [0-9]+: expected a frame labels header")
+  add_test(NAME UmbraCliBadArg.RecognizeMissingGraph COMMAND umbra recognize builtin:wave --graph ${UMBRA_NO_FILE}.umg)
+  set_tests_properties(UmbraCliBadArg.RecognizeMissingGraph PROPERTIES
+    PASS_REGULAR_EXPRESSION "no-such-file.umg: cannot open the motion graph")
+  add_test(NAME UmbraCliBadArg.EvalLabelsMissing
+    COMMAND umbra eval-labels --truth ${UMBRA_NO_FILE}.csv --estimate ${UMBRA_NO_FILE}.csv)
+  set_tests_properties(UmbraCliBadArg.EvalLabelsMissing PROPERTIES
+    PASS_REGULAR_EXPRESSION "no-such-file.csv: cannot open the labels file")
+  add_test(NAME UmbraCliBadArg.EvalLabelsBadHeader
+    COMMAND umbra eval-labels --truth ${PROJECT_SOURCE_DIR}/README.md --estimate ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(UmbraCliBadArg.EvalLabelsBadHeader PROPERTIES
+    PASS_REGULAR_EXPRESSION "README.md, line [0-9]+: expected a frame labels header")
+  add_test(NAME UmbraCliBadArg.ActivitiesNoFolder
+    COMMAND umbra experiment activities --train ${UMBRA_NO_FILE} --out ${CMAKE_CURRENT_BINARY_DIR}/unused-activities)
+  set_tests_properties(UmbraCliBadArg.ActivitiesNoFolder PROPERTIES
+    PASS_REGULAR_EXPRESSION "no-such-file: not a folder")
+  add_test(NAME UmbraCliBadArg.SequenceRepeat COMMAND umbra sequence --clips builtin:wave --repeat 0 --out unused.json)
+  set_tests_properties(UmbraCliBadArg.SequenceRepeat PROPERTIES PASS_REGULAR_EXPRESSION "--repeat")
+  add_test(NAME UmbraCliBadArg.SequenceMissingClip COMMAND umbra sequence --clips ${UMBRA_NO_FILE}.bvh --out unused.json)
+  set_tests_properties(UmbraCliBadArg.SequenceMissingClip PROPERTIES
+    PASS_REGULAR_EXPRESSION "no such file: .*no-such-file.bvh")
+  add_test(NAME UmbraCliBadArg.ExperimentThesisNeedsOut COMMAND umbra experiment --frames 3)
+  set_tests_properties(UmbraCliBadArg.ExperimentThesisNeedsOut PROPERTIES
+    PASS_REGULAR_EXPRESSION "--out: expected an output folder")
 endif()

@@ -46,6 +46,7 @@ Runner AddSegmentCommand(CLI::App& app, GlobalOptions& global);
 Runner AddInitCommand(CLI::App& app, GlobalOptions& global);
 Runner AddGraphCommands(CLI::App& app, GlobalOptions& global);
 Runner AddLabelCommands(CLI::App& app, GlobalOptions& global);
+Runner AddSequenceCommand(CLI::App& app, GlobalOptions& global);
 // `umbra experiment activities` and `umbra experiment motion-model` (thesis 6.2), registered on
 // the experiment command.
 Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global);

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
       umbra::cli::AddInitCommand(app, global),
       umbra::cli::AddGraphCommands(app, global),
       umbra::cli::AddLabelCommands(app, global),
+      umbra::cli::AddSequenceCommand(app, global),
   };
 
   try {

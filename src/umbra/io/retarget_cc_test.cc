@@ -34,7 +34,7 @@ Gait Measure(const Motion& m) {
   const body::BodyModel model(m.shape);
   body::PoseState state(model);
   Gait g;
-  Eigen::Vector3d first, last;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero(), last = Eigen::Vector3d::Zero();
   const int knee = m.set->Find("USL.rn");
   for (int f = 0; f < m.num_frames(); ++f) {
     state.Update(m.set->ToAngles(m.poses[f]));

@@ -82,6 +82,18 @@ LabelledMotion Unlabelled(const std::string& name, const io::Motion& motion) {
   return c;
 }
 
+// A labels.csv in the clip table format (its header starts with "clip,").
+bool IsClipTable(const fs::path& path) {
+  if (!fs::exists(path)) return false;
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  return header.rfind("clip,", 0) == 0 || header.rfind(
+                                              "\xEF\xBB\xBF"
+                                              "clip,",
+                                              0) == 0;
+}
+
 void AttachRanges(LabelledMotion& c, const std::vector<LabelRange>& ranges) {
   const FrameLabels l = RangesToFrames(ranges, c.motion.first_frame, c.motion.num_frames());
   c.labels = l;
@@ -92,14 +104,23 @@ void AttachRanges(LabelledMotion& c, const std::vector<LabelRange>& ranges) {
 LabelledMotion LoadClip(const std::string& clip, const std::string& labels,
                         const TrainingOptions& options) {
   LabelledMotion c;
-  if (sim::IsBuiltinMotion(clip)) {
+  if (clip.rfind("builtin:", 0) == 0) {
     sim::BuiltinMotionOptions b;
     b.fps = options.fps;
-    c = Unlabelled(clip.substr(8), sim::MakeBuiltinMotion(clip, body::Shape::MeanMale(), b));
+    const std::string name = clip.substr(8);
+    c = Unlabelled(name, sim::MakeBuiltinMotion(name, body::Shape::MeanMale(), b));
   } else if (IsBvh(clip)) {
     const Retargeted r = RetargetBvh(clip, options);
     c = Unlabelled(fs::path(clip).stem().string(), r.motion);
-    if (!labels.empty()) {
+    const fs::path table = fs::path(clip).parent_path() / "labels.csv";
+    if (labels.empty() && IsClipTable(table)) {
+      // A clip of a labelled folder: its row of the folder's clip table.
+      const auto all = ReadClipLabels(table);
+      const auto it = all.find(c.name);
+      if (it != all.end())
+        AttachRanges(c, TimedToRanges(it->second, r.motion.fps, r.source_start_s,
+                                      r.motion.first_frame, r.motion.num_frames()));
+    } else if (!labels.empty()) {
       // Frames of the BVH file -> times -> frames of the retargeted motion.
       std::vector<TimedLabel> timed;
       for (const auto& range : ReadLabelRanges(labels))

@@ -25,8 +25,9 @@ struct TrainingOptions {
 
 // One clip: "builtin:NAME", an umbra motion file (.json) or a BVH file. `labels` (optional) is
 // a range or frame labels file; for a BVH file its frame numbers are the file's own frames
-// (they are converted to the retargeted motion's frames), else the motion's. Throws InputError
-// naming the file for anything unreadable.
+// (they are converted to the retargeted motion's frames), else the motion's. A BVH file without
+// `labels` in a folder whose labels.csv is a clip table takes its row of that table. Throws
+// InputError naming the file for anything unreadable.
 LabelledMotion LoadClip(const std::string& clip, const std::string& labels,
                         const TrainingOptions& options);
 
