@@ -5,8 +5,8 @@ find_package(nanoflann REQUIRED)
 umbra_add_module(learn
   SOURCES snippet.cc snippet_index.cc motion_graph.cc labels.cc activity.cc label_metrics.cc
     sequence.cc training.cc prediction.cc
-  DEPS umbra::sim umbra::io umbra::body umbra::util TBB::tbb nanoflann::nanoflann nlohmann_json::nlohmann_json
-    ${OpenCV_LIBS})
+  DEPS umbra::io umbra::body umbra::util nlohmann_json::nlohmann_json opencv_core
+  PRIVATE_DEPS umbra::sim TBB::tbb nanoflann::nanoflann ${OpenCV_LIBS})
 umbra_add_test(umbra_learn_test
   SOURCES snippet_test.cc snippet_index_test.cc motion_graph_test.cc labels_test.cc
     activity_test.cc label_metrics_test.cc sequence_test.cc prediction_test.cc

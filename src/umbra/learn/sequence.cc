@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/io/load_motion.h"
 #include "umbra/math/rotation.h"
 #include "umbra/util/error.h"
 
@@ -69,23 +70,15 @@ Eigen::VectorXd TurnAndShift(const body::ParameterSet& set, const Eigen::VectorX
 LabelledMotion Resample(const LabelledMotion& clip, double fps) {
   UMBRA_CHECK(fps > 0 && clip.motion.fps > 0, "frame rates must be positive");
   const io::Motion& m = clip.motion;
-  const RootIndex root = Root(*m.set);
   LabelledMotion out;
   out.name = clip.name;
-  out.motion = m;
-  out.motion.fps = fps;
+  out.motion = io::ResampleMotion(m, fps);
   out.motion.first_frame = 0;
-  out.motion.poses.clear();
   out.labels.tracks = clip.labels.tracks;
   out.labels.labels.assign(clip.labels.tracks.size(), {});
-  if (m.num_frames() == 0) return out;
-  const int n = static_cast<int>(std::floor((m.num_frames() - 1) * fps / m.fps + 1e-9)) + 1;
-  for (int k = 0; k < n; ++k) {
-    const double t = k * m.fps / fps;  // source frame index, fractional
-    const int a = std::min(static_cast<int>(std::floor(t)), m.num_frames() - 1);
-    const int b = std::min(a + 1, m.num_frames() - 1);
-    out.motion.poses.push_back(Mix(root, m.poses[a], m.poses[b], t - a));
+  for (int k = 0; k < out.motion.num_frames(); ++k) {
     out.labels.frames.push_back(k);
+    const double t = k * m.fps / fps;  // source frame index, fractional
     const int nearest = std::min(static_cast<int>(std::lround(t)), m.num_frames() - 1);
     for (size_t tr = 0; tr < clip.labels.tracks.size(); ++tr)
       out.labels.labels[tr].push_back(

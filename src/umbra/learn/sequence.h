@@ -18,8 +18,8 @@ struct LabelledMotion {
   FrameLabels labels;  // frames motion.first_frame .. + num_frames() - 1 (may have no tracks)
 };
 
-// The motion at `fps` (pose vectors interpolated linearly; root rotations along the shorter
-// way), frames renumbered from 0. Labels follow the nearest source frame.
+// The motion at `fps` (io::ResampleMotion), frames renumbered from 0. Labels follow the nearest
+// source frame.
 LabelledMotion Resample(const LabelledMotion& clip, double fps);
 
 struct ConcatOptions {
