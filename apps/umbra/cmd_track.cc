@@ -71,6 +71,18 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_flag("--overlays", args->options.overlays,
                 "Draw the estimate over the tracking cameras' images as the run goes "
                 "(overlays/<camera>/<frame>.png, a video per camera and contact_sheet.png)");
+  cmd->add_option("--motion-model", args->options.motion_model,
+                  "Self-trained motion model (thesis 6.1.2): a motion graph file to predict "
+                  "from and grow (a missing file starts an empty graph); the grown graph is "
+                  "written to --save-graph; labels.csv when the graph carries labels");
+  cmd->add_option("--save-graph", args->options.motion_model_out,
+                  "Where the grown motion graph goes (default: OUT/motion_graph.umg)");
+  cmd->add_flag("--learn,!--no-learn", args->options.learn,
+                "Grow the motion graph with the unknown motion of the run (default on)");
+  cmd->add_option("--update-delay", args->options.update_delay_s,
+                  "Seconds before new graph vertices are searched (thesis: about 2)")
+      ->capture_default_str()
+      ->check(NonNegative());
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
 
@@ -107,6 +119,12 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
           summary.frames, summary.resumed_frames, summary.seconds,
           tracked > 0 ? summary.seconds / tracked : 0.0,
           static_cast<long long>(summary.evaluations), summary.restarts, summary.retries);
+      if (summary.motion_model)
+        std::printf(
+            "motion model: %d frames known, %d without motion, %d unknown; the graph "
+            "has %d vertices%s\n",
+            summary.known_frames, summary.no_motion_frames, summary.unknown_frames,
+            summary.graph_vertices, summary.labels ? "; wrote labels.csv" : "");
       std::printf("wrote %s/{motion.json,joints.csv,motion.bvh,motion.trc,stats.csv}\n",
                   summary.out.c_str());
       if (!summary.contact_sheet.empty())

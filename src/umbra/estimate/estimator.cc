@@ -66,8 +66,13 @@ HierarchicalEstimator::HierarchicalEstimator(const StrategyConfig& config,
       }
       factor *= static_cast<double>(config_.budget) / NominalEvaluations();
     }
-    apply(best_factor);
+    apply(best_factor * options.particle_scale);
+  } else if (options.particle_scale != 1.0) {
+    polish_.ScaleBudget(options.particle_scale);
+    restarts_.ScaleBudget(options.particle_scale);
+    sampler_.ScaleParticles(options.particle_scale);
   }
+  if (options.sigma_scale != 1.0) sampler_.ScaleSigma(options.sigma_scale);
 }
 
 std::int64_t HierarchicalEstimator::NominalEvaluations() const {

@@ -86,6 +86,11 @@ struct EstimatorOptions {
   // ([prediction]), no mixture motion model ([mixture]), no polish ([polish]), no limb
   // restarts ([restart]) and no retries ([retry]).
   bool thesis_only = false;
+  // The reduced steps of the self-trained motion model (thesis 6.1.2): every particle count
+  // (and the polish and restart budgets) times particle_scale, every diffusion sigma times
+  // sigma_scale (a quarter of the variance: sigma_scale 0.5). 1 leaves the strategy as it is.
+  double particle_scale = 1.0;
+  double sigma_scale = 1.0;
 };
 
 class Estimator {

@@ -222,6 +222,13 @@ void Sampler::ScaleParticles(double factor) {
       }
 }
 
+void Sampler::ScaleSigma(double factor) {
+  UMBRA_CHECK(factor > 0, "sigma scale must be positive");
+  for (PlanStage& stage : plan_)
+    for (auto& seq : stage.sequences)
+      for (PlanStep& step : seq) step.sigma *= factor;
+}
+
 std::int64_t Sampler::NominalEvaluations() const {
   std::int64_t total = 0;
   for (const PlanStage& stage : plan_)

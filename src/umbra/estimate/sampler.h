@@ -208,6 +208,8 @@ class Sampler {
   // Sets every step's particle count to `factor` times its compiled count, rounded (at least
   // 1; adaptive: min_particles). Not cumulative: each call starts from the compiled counts.
   void ScaleParticles(double factor);
+  // Multiplies every step's diffusion sigma by `factor` (the reduced steps of thesis 6.1.2).
+  void ScaleSigma(double factor);
   // Evaluations of one run (adaptive sets: the most it can make: no early stop, Eq. 4.46 with
   // N'_m at its cap N).
   std::int64_t NominalEvaluations() const;

@@ -156,21 +156,26 @@ Checkpoint ReadCheckpoint(const std::filesystem::path& path) {
   return DecodeCheckpoint(ReadWholeFile(path), path.string());
 }
 
-const char* FrameStatsHeader() { return kStatsHeader; }
+std::string FrameStatsHeader(bool motion_case) {
+  return std::string(kStatsHeader) + (motion_case ? ",motion_case" : "");
+}
 
 std::string FormatFrameStats(const FrameStats& s) {
   char row[256];
   std::snprintf(row, sizeof row, "%d,%lld,%.4f,%.4f,%.1f,%d,%d,%.1f,%d\n", s.frame,
                 static_cast<long long>(s.evaluations), s.seconds, s.survival, s.best_error,
                 s.layers, s.restarts, s.estimate_error, s.retried ? 1 : 0);
-  return row;
+  if (s.motion_case.empty()) return row;
+  std::string out = row;
+  out.back() = ',';
+  return out + s.motion_case + "\n";
 }
 
-FrameStatsWriter::FrameStatsWriter(const std::filesystem::path& path, bool append)
+FrameStatsWriter::FrameStatsWriter(const std::filesystem::path& path, bool append, bool motion_case)
     : path_(path), out_(path, append ? std::ios::app : std::ios::trunc) {
   if (!out_) throw InputError(path.string(), "", "cannot be opened for writing");
   if (!append) {
-    out_ << kStatsHeader << "\n";
+    out_ << FrameStatsHeader(motion_case) << "\n";
     out_.flush();
   }
 }

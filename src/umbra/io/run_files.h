@@ -89,18 +89,22 @@ struct FrameStats {
   int restarts = 0;           // limbs whose global search replaced the estimate's
   double estimate_error = 0;  // the estimate's silhouette error after polish and restarts
   bool retried = false;       // the frame was sampled a second time
+  // With a self-trained motion model (thesis 6.1.2) only, as a last column: the case the frame
+  // took, "no_motion", "known" or "unknown".
+  std::string motion_case;
 };
 
-// The header line (without newline).
-const char* FrameStatsHeader();
-// One row (with newline), in the header's column order.
+// The header line (without newline); `motion_case` adds that column at the end.
+std::string FrameStatsHeader(bool motion_case = false);
+// One row (with newline), in the header's column order (motion_case appended when not empty).
 std::string FormatFrameStats(const FrameStats& stats);
 
 // Appends rows to stats.csv; each row is written and flushed whole.
 class FrameStatsWriter {
  public:
-  // `append` = false: truncates the file and writes the header.
-  FrameStatsWriter(const std::filesystem::path& path, bool append);
+  // `append` = false: truncates the file and writes the header (with the motion_case column
+  // when `motion_case`).
+  FrameStatsWriter(const std::filesystem::path& path, bool append, bool motion_case = false);
   void Write(const FrameStats& stats);
 
  private:

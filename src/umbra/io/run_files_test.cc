@@ -106,11 +106,16 @@ TEST(FrameStats, RowHasTheHeadersColumns) {
   const std::string row = FormatFrameStats({.frame = 7, .evaluations = 31000, .retried = true});
   int commas_row = 0, commas_header = 0;
   for (char c : row) commas_row += c == ',';
-  for (const char* p = FrameStatsHeader(); *p; ++p) commas_header += *p == ',';
+  for (char c : FrameStatsHeader()) commas_header += c == ',';
   EXPECT_EQ(commas_row, commas_header);
   EXPECT_EQ(row.substr(0, 8), "7,31000,");
   EXPECT_EQ(row.back(), '\n');
   EXPECT_EQ(row.substr(row.size() - 3), ",1\n");
+  // With a self-trained motion model the case is the last column.
+  const std::string with_case =
+      FormatFrameStats({.frame = 7, .evaluations = 31000, .retried = true, .motion_case = "known"});
+  EXPECT_EQ(with_case, row.substr(0, row.size() - 1) + ",known\n");
+  EXPECT_EQ(FrameStatsHeader(true), FrameStatsHeader() + ",motion_case");
 }
 
 TEST(TruncateFrameCsv, KeepsWholeRowsUpToTheFrameAndDropsATornRow) {

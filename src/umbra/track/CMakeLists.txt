@@ -1,6 +1,6 @@
 # track: a tracking run: the frame loop, the outputs written as it goes, checkpoints and resume.
 umbra_add_module(track SOURCES tracker.cc
   DEPS umbra::observe umbra::estimate umbra::io umbra::export umbra::initialize
-  PRIVATE_DEPS TBB::tbb nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS umbra::learn TBB::tbb nlohmann_json::nlohmann_json)
 umbra_add_test(umbra_track_test SOURCES tracker_test.cc
   DEPS umbra::track umbra_testing_recording umbra::eval ${OpenCV_LIBS} GTest::gmock)

@@ -1,7 +1,9 @@
 #include "umbra/track/tracker.h"
 
 #include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -10,6 +12,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/body/shape_space.h"
+#include "umbra/estimate/weights.h"
 #include "umbra/export/overlay.h"
 #include "umbra/image/mask.h"
 #include "umbra/initialize/initializer.h"
@@ -18,6 +21,8 @@
 #include "umbra/io/retarget.h"
 #include "umbra/io/run_files.h"
 #include "umbra/io/trc.h"
+#include "umbra/learn/activity.h"
+#include "umbra/learn/prediction.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/observe/silhouette_error.h"
 #include "umbra/util/atomic_file.h"
@@ -43,7 +48,46 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   j["thesis_only"] = o.thesis_only;
   j["detail_px"] = o.detail_px;
   j["segmentation"] = o.segmentation;
+  if (!o.motion_model.empty()) {
+    j["motion_model"] = o.motion_model;
+    j["learn"] = o.learn;
+    j["update_delay_s"] = o.update_delay_s;
+  }
   return j;
+}
+
+// The particle set of Alg. 6.1 lines 12-15: the current estimate and the predicted poses,
+// weighted by the observation (Eq. 4.27, sharpened by Eq. 4.29 with beta = 8).
+estimate::ParticleSet PredictedParticles(const Eigen::VectorXd& current,
+                                         const std::vector<Eigen::VectorXd>& predicted,
+                                         const Evaluator& evaluator) {
+  const int n = 1 + static_cast<int>(predicted.size());
+  estimate::ParticleSet p;
+  p.Resize(static_cast<int>(current.size()), n);
+  p.states().col(0) = current;
+  for (int i = 1; i < n; ++i) p.states().col(i) = predicted[i - 1];
+  body::PartMask all;
+  all.set();
+  std::vector<double> errors(n);
+  tbb::parallel_for(0, n, [&](int i) {
+    thread_local std::unique_ptr<Evaluator::Scratch> scratch;
+    thread_local const Evaluator* owner = nullptr;
+    if (!scratch || owner != &evaluator) scratch = evaluator.NewScratch(), owner = &evaluator;
+    errors[i] = evaluator.Error(p.states().col(i), all, *scratch);
+  });
+  for (int i = 0; i < n; ++i) p.errors()[i] = errors[i];
+  Eigen::VectorXd w = estimate::ErrorWeights(p.errors());
+  estimate::WeightFunction::Power(8.0).Apply(w);
+  if (!(w.sum() > 0)) w.setOnes();
+  estimate::NormalizeSum(w);
+  p.weights() = w;
+  return p;
+}
+
+std::vector<cv::Mat> ChangeImages(const std::vector<image::Mask>& masks) {
+  std::vector<cv::Mat> out;
+  for (const auto& m : masks) out.push_back(m.ToMat());
+  return out;
 }
 
 }  // namespace
@@ -101,6 +145,35 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
+
+  // The self-trained motion model (Alg. 6.1): the graph, and the reduced steps as estimators of
+  // the same strategy with scaled particle counts and diffusion.
+  std::unique_ptr<learn::SelfTrainedModel> learned;
+  std::unique_ptr<estimate::Estimator> low, minimal;
+  if (!options.motion_model.empty()) {
+    if (options.resume)
+      throw InputError("--resume", "", "a run with --motion-model cannot be resumed");
+    learn::GraphSettings g;
+    g.set = options.set;
+    learn::MotionGraph graph = fs::exists(options.motion_model)
+                                   ? learn::MotionGraph::Load(options.motion_model)
+                                   : learn::MotionGraph(g);
+    if (graph.settings().set != options.set)
+      throw InputError(options.motion_model, "header key parameter_set",
+                       "the graph's set is " + graph.settings().set + ", the run's " + options.set);
+    learn::PredictionOptions p;
+    p.learn = options.learn;
+    p.update_delay_s = options.update_delay_s;
+    learned = std::make_unique<learn::SelfTrainedModel>(std::move(graph), capture.fps, p,
+                                                        fs::path(out).filename().string());
+    auto reduced = estimator_options;
+    reduced.particle_scale = 0.25;  // a quarter of the particles and of the variance (6.2)
+    reduced.sigma_scale = 0.5;
+    low = estimate::MakeEstimator(options.strategy, set, capture.fps, reduced);
+    reduced.particle_scale = 1.0 / 6;  // a sixth when nothing moves (6.1.2)
+    reduced.sigma_scale = std::sqrt(1.0 / 6);
+    minimal = estimate::MakeEstimator(options.strategy, set, capture.fps, reduced);
+  }
 
   fs::create_directories(out);
   Json settings = RunSettings(capture, options, start, count, names);
@@ -179,7 +252,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     summary.resumed_frames = finished;
   } else {
     io::WriteRunSettings(out / "run.json", settings);
-    io::FrameStatsWriter(out / "stats.csv", /*append=*/false);
+    io::FrameStatsWriter(out / "stats.csv", /*append=*/false, /*motion_case=*/learned != nullptr);
     io::JointTrackWriter(out / "joints.csv", io::UmbraJointNames());
     io::EstimateLogWriter(out / "estimates.bin", set.size(), /*append=*/false);
     fs::remove(out / "checkpoint.bin");
@@ -219,10 +292,64 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
       overlay_failed(e.what());
     }
   }
+  learn::ChangeDetector change(options.change_threshold, options.change_pixels_per_megapixel);
+  std::unique_ptr<learn::ActivityRecognizer> recognizer;
+  std::vector<learn::FrameMatch> matches;
+  std::unique_ptr<std::ofstream> raw_labels;
+  if (learned && learned->graph().has_labels()) {
+    recognizer = std::make_unique<learn::ActivityRecognizer>(learned->graph());
+    raw_labels = std::make_unique<std::ofstream>(out / "labels_raw.csv", std::ios::trunc);
+    *raw_labels << "frame";
+    for (const auto& t : learned->graph().tracks()) *raw_labels << "," << t.name;
+    *raw_labels << "\n";
+  }
+  estimate::Estimator* previous = estimator.get();
   for (int frame = next; frame < start + count; ++frame) {
     const std::vector<image::Mask> masks = foreground.Read(frame);
     evaluator.SetFrame(masks);
-    const estimate::FrameResult r = estimator->Step(evaluator, frame, options.seed);
+    learn::FrameCase frame_case = learn::FrameCase::kUnknown;
+    estimate::Estimator* step = estimator.get();
+    std::int64_t extra_evaluations = 0;
+    int winner = -1;
+    if (learned) {
+      // Alg. 6.1: no motion, known motion or unknown motion.
+      const bool moved = change.Moved(ChangeImages(masks));
+      learn::Prediction prediction;
+      if (moved || motion.poses.empty()) prediction = learned->Predict();
+      if (!moved && !motion.poses.empty()) {
+        frame_case = learn::FrameCase::kNoMotion;
+        step = minimal.get();
+      } else if (!prediction.poses.empty()) {
+        frame_case = learn::FrameCase::kKnown;
+        step = low.get();
+      }
+      if (step != previous || frame_case == learn::FrameCase::kKnown) {
+        // The estimators share one particle set and the recent estimates.
+        if (frame_case == learn::FrameCase::kKnown) {
+          estimate::ParticleSet p =
+              PredictedParticles(motion.poses.back(), prediction.poses, evaluator);
+          extra_evaluations = p.size();
+          int best = 1;
+          for (int i = 2; i < p.size(); ++i)
+            if (p.weights()[i] > p.weights()[best]) best = i;
+          winner = prediction.vertices[best - 1];
+          step->SetParticles(std::move(p));
+          // The predictions carry the motion: no velocity prediction on top of them.
+          step->SetHistory({motion.poses.back()});
+        } else {
+          step->SetParticles(previous->particles());
+          std::vector<Eigen::VectorXd> recent(
+              motion.poses.end() - std::min<size_t>(2, motion.poses.size()), motion.poses.end());
+          step->SetHistory(recent);
+        }
+        std::vector<double> recent_errors(errors.end() - std::min<size_t>(40, errors.size()),
+                                          errors.end());
+        step->SetErrorHistory(recent_errors);
+      }
+    }
+    estimate::FrameResult r = step->Step(evaluator, frame, options.seed);
+    previous = step;
+    r.evaluations += extra_evaluations;
     motion.poses.push_back(r.estimate);
     errors.push_back(r.estimate_error);
 
@@ -239,9 +366,35 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
                  .layers = r.layers,
                  .restarts = r.restarts,
                  .estimate_error = r.estimate_error,
-                 .retried = r.retried});
+                 .retried = r.retried,
+                 .motion_case = learned ? learn::FrameCaseName(frame_case) : ""});
+    if (learned) {
+      learned->Observe(frame, r.estimate, frame_case, winner);
+      switch (frame_case) {
+        case learn::FrameCase::kNoMotion:
+          ++summary.no_motion_frames;
+          break;
+        case learn::FrameCase::kKnown:
+          ++summary.known_frames;
+          break;
+        case learn::FrameCase::kUnknown:
+          ++summary.unknown_frames;
+          break;
+      }
+      if (recognizer) {
+        matches.push_back(recognizer->Match(learned->CurrentSnippet().data()));
+        const std::vector<int> labels = recognizer->Classify(matches.back());
+        *raw_labels << frame;
+        for (size_t t = 0; t < labels.size(); ++t)
+          *raw_labels << ","
+                      << (labels[t] < 0 ? std::string(learn::kUnknownLabel)
+                                        : learned->graph().tracks()[t].classes[labels[t]]);
+        *raw_labels << "\n";
+        raw_labels->flush();
+      }
+    }
     estimates.Write({.frame = frame, .error = r.estimate_error, .pose = r.estimate});
-    const estimate::ParticleSet& particles = estimator->particles();
+    const estimate::ParticleSet& particles = step->particles();
     io::WriteCheckpoint(out / "checkpoint.bin", {.frame = frame,
                                                  .states = particles.states(),
                                                  .weights = particles.weights(),
@@ -263,6 +416,28 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   }
   summary.frames = count;
   write_motion();
+  if (learned) {
+    learned->Flush();
+    const fs::path graph_out = options.motion_model_out.empty()
+                                   ? out / "motion_graph.umg"
+                                   : fs::path(options.motion_model_out);
+    learned->graph().Save(graph_out);
+    summary.motion_model = true;
+    summary.graph_vertices = learned->graph().size();
+    if (recognizer) {
+      // HMM smoothing over the whole run (activity.h).
+      learn::FrameLabels labels;
+      for (const auto& t : learned->graph().tracks()) labels.tracks.push_back(t.name);
+      labels.labels.assign(labels.tracks.size(), {});
+      for (int f = 0; f < static_cast<int>(matches.size()); ++f) labels.frames.push_back(next + f);
+      for (size_t t = 0; t < labels.tracks.size(); ++t)
+        for (int c : recognizer->Smooth(static_cast<int>(t), matches))
+          labels.labels[t].push_back(c < 0 ? std::string(learn::kUnknownLabel)
+                                           : learned->graph().tracks()[t].classes[c]);
+      learn::WriteFrameLabels(out / "labels.csv", labels);
+      summary.labels = true;
+    }
+  }
   io::WriteBvh(out / "motion.bvh", io::MotionToBvh(motion));
   io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(motion), motion.fps);
   if (overlays) {
@@ -291,6 +466,16 @@ nlohmann::json ToJson(const TrackSummary& s) {
                  {"stature_mm", s.init_stature_mm},
                  {"mean_iou", s.init_mean_iou},
                  {"file", (s.out / "init.json").string()}};
+  if (s.motion_model) {
+    j["motion_model"] = {
+        {"no_motion_frames", s.no_motion_frames},
+        {"known_frames", s.known_frames},
+        {"unknown_frames", s.unknown_frames},
+        {"reduced_fraction",
+         s.frames > 0 ? double(s.no_motion_frames + s.known_frames) / s.frames : 0.0},
+        {"graph_vertices", s.graph_vertices},
+        {"labels", s.labels}};
+  }
   return j;
 }
 

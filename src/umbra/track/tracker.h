@@ -16,6 +16,10 @@
 //   run.json       the settings of the run (a resume must use the same)
 //   init.json      when the capture had no initial pose or shape: the shape and first pose the
 //                  automatic initialisation found (a one-frame motion file)
+// and with a self-trained motion model (--motion-model):
+//   motion_graph.umg  the grown motion graph (written when the run ends)
+//   labels.csv        the activity labels per frame, HMM-smoothed (when the graph has labels)
+//   labels_raw.csv    the nearest-neighbour labels, appended per frame
 // Nothing is rewritten whole per frame, so the cost of a frame does not grow with the
 // recording's length; frames are read one at a time.
 #pragma once
@@ -59,6 +63,19 @@ struct TrackOptions {
   // frame, seed and threads; the result goes to init.json in the output folder (the capture is
   // not changed). false: such a capture is refused.
   bool initialize = true;
+  // Self-trained motion model (thesis 6.1.2, Alg. 6.1; docs/motion-graph.md): the motion graph
+  // file to start from (a missing file starts an empty graph). Empty: the general motion model
+  // of 4.2 alone. Each frame then takes one of three cases: no motion (the minimal-variance
+  // step: a sixth of the particles and of the variance), known motion (the predicted poses,
+  // weighted, then the low-variance step: a quarter of both) or unknown motion (the full step,
+  // and the estimate joins the graph after `update_delay_s`).
+  std::string motion_model;
+  // Where the grown graph is written at the end (empty: <out>/motion_graph.umg).
+  std::string motion_model_out;
+  bool learn = true;                           // false: the graph only predicts, it does not grow
+  double update_delay_s = 2.0;                 // delay before new vertices are searched (6.1.2)
+  int change_threshold = 50;                   // eps_ad: grey-level difference of a changed pixel
+  double change_pixels_per_megapixel = 271.0;  // eps_pc (30 at 384 x 288)
 };
 
 struct FrameReport {
@@ -85,6 +102,11 @@ struct TrackSummary {
   // What went wrong on the side (an overlay that could not be drawn: tracking goes on without
   // overlays rather than losing work).
   std::vector<std::string> warnings;
+  // With a motion model: frames per case (stats.csv motion_case) and the graph at the end.
+  bool motion_model = false;
+  int no_motion_frames = 0, known_frames = 0, unknown_frames = 0;
+  int graph_vertices = 0;
+  bool labels = false;  // labels.csv written
 };
 
 // Runs the tracking. Refuses, before any work starts, a capture that does not fit
