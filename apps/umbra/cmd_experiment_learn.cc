@@ -1,9 +1,11 @@
 // umbra experiment activities --train DIR [--test DIR] --out OUT [--json]
+// umbra experiment motion-model --clips A.bvh,B.bvh --repeat N --out OUT [--json]
 // The chapter-6 experiments (docs/activities.md, docs/motion-graph.md).
 #include <iostream>
 
 #include "cli.h"
 #include "umbra/experiment/activities.h"
+#include "umbra/experiment/motion_model.h"
 #include "umbra/util/error.h"
 
 namespace umbra::cli {
@@ -37,7 +39,51 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
   activities->add_flag("--json", global.json, "Print a JSON summary");
   activities->add_flag("--quiet,-q", global.quiet, "No progress output");
 
+  auto m = std::make_shared<experiment::MotionModelOptions>();
+  auto m_out = std::make_shared<std::string>();
+  CLI::App* motion = experiment->add_subcommand(
+      "motion-model",
+      "Self-trained motion model (thesis 6.2.1): a recording in which the clips recur, simulated "
+      "(clean, 3 cameras), tracked with plain BIHS and with the self-trained model starting "
+      "empty");
+  motion->add_option("--clips", m->clips, "Clips (BVH, motion file or builtin:NAME), in order")
+      ->required()
+      ->delimiter(',');
+  motion->add_option("--repeat", m->repeat, "How often the clips recur")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  motion->add_option("--blend", m->blend_seconds, "Transition time between clips, s")
+      ->capture_default_str()
+      ->check(NonNegative());
+  motion->add_option("--rig", m->rig, "Rig preset")->capture_default_str();
+  motion->add_option("--strategy", m->strategy, "Strategy (thesis settings, no additions)")
+      ->capture_default_str();
+  motion->add_option("--seed", m->seed, "Random seed")->capture_default_str();
+  motion->add_option("--threads", m->threads, "Worker threads")->check(NonNegative());
+  motion->add_option("--cache", m->cache, "Folder keeping retargeted clips");
+  motion->add_option("--out", *m_out, "Output folder")->required();
+  motion->add_flag("--json", global.json, "Print a JSON summary");
+  motion->add_flag("--quiet,-q", global.quiet, "No progress output");
+
   return [=, &global]() -> int {
+    if (motion->parsed()) {
+      m->out = *m_out;
+      m->progress = [&](const std::string& what) {
+        if (!global.quiet && !global.json) std::fprintf(stderr, "%s\n", what.c_str());
+      };
+      const auto r = experiment::RunMotionModel(*m);
+      if (global.json) {
+        PrintJson(experiment::ToJson(r));
+      } else if (!global.quiet) {
+        std::printf(
+            "%d frames: %.1f %% reduced (%d known, %d without motion); evaluations "
+            "ratio %.3f; mean joint error %.1f mm against %.1f mm (ratio %.3f)\n",
+            r.frames, 100 * r.reduced_fraction, r.known, r.no_motion, r.evaluations_ratio,
+            r.self_mean_mm, r.plain_mean_mm, r.error_ratio);
+        std::cout << "wrote " << *m_out << "/results.md\n";
+      }
+      return 0;
+    }
     if (activities->parsed()) {
       a->out = *a_out;
       a->progress = [&](const std::string& what) {

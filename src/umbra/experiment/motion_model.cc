@@ -1,0 +1,205 @@
+#include "umbra/experiment/motion_model.h"
+
+#include <cstdio>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "umbra/eval/joint_error.h"
+#include "umbra/io/capture.h"
+#include "umbra/io/joint_track.h"
+#include "umbra/learn/sequence.h"
+#include "umbra/learn/training.h"
+#include "umbra/sim/studio.h"
+#include "umbra/track/tracker.h"
+#include "umbra/util/error.h"
+
+namespace umbra::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The motion_case column of a run's stats.csv.
+std::vector<std::string> Cases(const fs::path& stats) {
+  std::ifstream in(stats);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> out;
+  while (std::getline(in, line)) out.push_back(line.substr(line.rfind(',') + 1));
+  return out;
+}
+
+void Plot(const eval::ErrorSummary& plain, const eval::ErrorSummary& self,
+          const std::vector<std::string>& cases, const fs::path& path) {
+  constexpr int kW = 1000, kH = 460, kLeft = 60, kRight = 180, kTop = 40, kBottom = 70;
+  cv::Mat img(kH, kW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const size_t n = std::max<size_t>(2, plain.frames.size());
+  double ymax = 20;
+  for (const auto* s : {&plain, &self})
+    for (const auto& f : s->frames) ymax = std::max(ymax, f.mean_mm);
+  ymax = std::ceil(std::min(ymax, 300.0) / 10) * 10;
+  auto px = [&](size_t i) { return kLeft + static_cast<int>(i * (kW - kLeft - kRight) / (n - 1)); };
+  auto py = [&](double v) {
+    return kTop + static_cast<int>((1 - std::min(v, ymax) / ymax) * (kH - kTop - kBottom));
+  };
+  for (int k = 0; k <= 4; ++k) {
+    const double v = ymax * k / 4;
+    cv::line(img, {kLeft, py(v)}, {kW - kRight, py(v)}, {220, 220, 220}, 1);
+    cv::putText(img, std::to_string(int(v)), {12, py(v) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45,
+                {0, 0, 0}, 1, cv::LINE_AA);
+  }
+  // The case of every frame as a band under the plot.
+  for (size_t i = 0; i < cases.size() && i < n; ++i) {
+    const cv::Scalar c = cases[i] == "known"       ? cv::Scalar(80, 170, 80)
+                         : cases[i] == "no_motion" ? cv::Scalar(170, 170, 170)
+                                                   : cv::Scalar(60, 60, 210);
+    cv::rectangle(img, {px(i), kH - kBottom + 15},
+                  {px(i + 1 < n ? i + 1 : i) + 1, kH - kBottom + 30}, c, cv::FILLED);
+  }
+  const std::pair<const eval::ErrorSummary*, cv::Scalar> lines[] = {{&plain, {200, 110, 30}},
+                                                                    {&self, {30, 30, 30}}};
+  for (const auto& [s, colour] : lines)
+    for (size_t i = 0; i + 1 < s->frames.size(); ++i)
+      cv::line(img, {px(i), py(s->frames[i].mean_mm)}, {px(i + 1), py(s->frames[i + 1].mean_mm)},
+               colour, 2, cv::LINE_AA);
+  cv::putText(img, "plain BIHS", {kW - kRight + 10, kTop + 20}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              lines[0].second, 1, cv::LINE_AA);
+  cv::putText(img, "self-trained", {kW - kRight + 10, kTop + 42}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              lines[1].second, 1, cv::LINE_AA);
+  cv::putText(img, "band: known (green), no motion (grey), unknown (red)",
+              {kLeft, kH - kBottom + 50}, cv::FONT_HERSHEY_SIMPLEX, 0.45, {0, 0, 0}, 1,
+              cv::LINE_AA);
+  cv::putText(img, "mean joint error (mm) per frame", {kLeft, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
+              {0, 0, 0}, 1, cv::LINE_AA);
+  cv::imwrite(path.string(), img);
+}
+
+}  // namespace
+
+MotionModelResult RunMotionModel(const MotionModelOptions& o) {
+  if (o.clips.empty()) throw InputError("--clips", "", "expected at least one clip");
+  if (o.repeat < 1) throw InputError("--repeat", "", "expected at least 1");
+  fs::create_directories(o.out);
+  auto say = [&](const std::string& s) {
+    if (o.progress) o.progress(s);
+  };
+  // The recording: the clips, `repeat` times, with smooth transitions.
+  learn::TrainingOptions t;
+  t.fps = 25;
+  t.cache = o.cache.empty() ? o.out / "motions" : o.cache;
+  t.progress = [&](const std::string& clip) { say("retargeting " + clip); };
+  std::vector<learn::LabelledMotion> clips;
+  for (const auto& c : o.clips) {
+    if (c.rfind("builtin:", 0) != 0 && !fs::exists(c))
+      throw InputError("--clips", "", "no such file: " + c);
+    clips.push_back(learn::LoadClip(c, "", t));
+  }
+  std::vector<learn::LabelledMotion> order;
+  for (int r = 0; r < o.repeat; ++r) order.insert(order.end(), clips.begin(), clips.end());
+  learn::ConcatOptions co;
+  co.fps = 25;
+  co.blend_seconds = o.blend_seconds;
+  const learn::LabelledMotion sequence = learn::Concatenate(order, co);
+  io::WriteMotion(o.out / "sequence.json", sequence.motion);
+  learn::WriteLabelRanges(o.out / "sequence.labels.csv", learn::FramesToRanges(sequence.labels));
+
+  say("simulating " + std::to_string(sequence.motion.num_frames()) + " frames");
+  sim::StudioOptions s;
+  s.motion = (o.out / "sequence.json").string();
+  s.rig = o.rig;
+  s.realism = "clean";
+  s.seed = o.seed;
+  s.background_frames = 0;
+  const sim::StudioSummary studio = sim::Simulate(s, o.out / "capture");
+  const io::Capture capture = io::ReadCapture(studio.capture);
+  const fs::path truth = capture.Resolve(capture.groundtruth.joints);
+
+  track::TrackOptions base;
+  base.strategy = o.strategy;
+  base.seed = o.seed;
+  base.threads = o.threads;
+  base.refine = false;  // the thesis's BIHS (6.2: 800 particles, 10 layers)
+  say("tracking with plain BIHS");
+  const track::TrackSummary plain = track::Track(capture, o.out / "plain", base);
+  track::TrackOptions self = base;
+  fs::remove(o.out / "self_trained" / "start.umg");
+  self.motion_model = (o.out / "self_trained" / "start.umg").string();  // missing: empty graph
+  self.motion_model_out = (o.out / "self_trained" / "motion_graph.umg").string();
+  say("tracking with the self-trained motion model");
+  const track::TrackSummary learned = track::Track(capture, o.out / "self_trained", self);
+
+  const auto truth_track = io::ReadJointTrack(truth);
+  const auto ep =
+      eval::CompareJointTracks(truth_track, io::ReadJointTrack(o.out / "plain" / "joints.csv"));
+  const auto es = eval::CompareJointTracks(
+      truth_track, io::ReadJointTrack(o.out / "self_trained" / "joints.csv"));
+
+  MotionModelResult r;
+  r.frames = learned.frames;
+  r.known = learned.known_frames;
+  r.no_motion = learned.no_motion_frames;
+  r.unknown = learned.unknown_frames;
+  r.reduced_fraction = r.frames > 0 ? double(r.known + r.no_motion) / r.frames : 0;
+  r.plain_evaluations = plain.evaluations;
+  r.self_evaluations = learned.evaluations;
+  r.evaluations_ratio = double(learned.evaluations) / std::max<std::int64_t>(1, plain.evaluations);
+  r.plain_mean_mm = ep.mean_mm;
+  r.self_mean_mm = es.mean_mm;
+  r.plain_max_mm = ep.max_mm;
+  r.self_max_mm = es.max_mm;
+  r.error_ratio = es.mean_mm / std::max(1e-9, ep.mean_mm);
+  r.plain_seconds = plain.seconds;
+  r.self_seconds = learned.seconds;
+  r.graph_vertices = learned.graph_vertices;
+
+  Plot(ep, es, Cases(o.out / "self_trained" / "stats.csv"), o.out / "motion_model.png");
+  std::ostringstream md;
+  char line[512];
+  md << "# Self-trained motion model (thesis 6.2.1)\n\nclips:";
+  for (const auto& c : o.clips) md << " " << c;
+  std::snprintf(line, sizeof line,
+                "\n\nrepeated %d times, %d frames at 25 fps, clean silhouettes, rig %s, strategy "
+                "%s (thesis settings), seed %llu; the self-trained run starts with an empty "
+                "graph\n\n",
+                o.repeat, r.frames, o.rig.c_str(), o.strategy.c_str(),
+                static_cast<unsigned long long>(o.seed));
+  md << line;
+  md << "| run | mean joint error (mm) | max (mm) | evaluations | s |\n|---|---|---|---|---|\n";
+  std::snprintf(line, sizeof line, "| plain BIHS | %.1f | %.1f | %lld | %.0f |\n", r.plain_mean_mm,
+                r.plain_max_mm, static_cast<long long>(r.plain_evaluations), r.plain_seconds);
+  md << line;
+  std::snprintf(line, sizeof line, "| self-trained | %.1f | %.1f | %lld | %.0f |\n", r.self_mean_mm,
+                r.self_max_mm, static_cast<long long>(r.self_evaluations), r.self_seconds);
+  md << line;
+  std::snprintf(line, sizeof line,
+                "\nframes: %d known, %d without motion, %d unknown; reduced fraction %.3f, "
+                "evaluations ratio %.3f, error ratio %.3f; the graph grew to %d vertices\n",
+                r.known, r.no_motion, r.unknown, r.reduced_fraction, r.evaluations_ratio,
+                r.error_ratio, r.graph_vertices);
+  md << line;
+  std::ofstream(o.out / "results.md") << md.str();
+  std::ofstream(o.out / "results.json") << ToJson(r).dump(1) << "\n";
+  return r;
+}
+
+nlohmann::json ToJson(const MotionModelResult& r) {
+  return {{"frames", r.frames},
+          {"known_frames", r.known},
+          {"no_motion_frames", r.no_motion},
+          {"unknown_frames", r.unknown},
+          {"reduced_fraction", r.reduced_fraction},
+          {"plain_evaluations", r.plain_evaluations},
+          {"self_trained_evaluations", r.self_evaluations},
+          {"evaluations_ratio", r.evaluations_ratio},
+          {"plain_mean_mm", r.plain_mean_mm},
+          {"self_trained_mean_mm", r.self_mean_mm},
+          {"plain_max_mm", r.plain_max_mm},
+          {"self_trained_max_mm", r.self_mean_mm > 0 ? r.self_max_mm : 0.0},
+          {"error_ratio", r.error_ratio},
+          {"plain_seconds", r.plain_seconds},
+          {"self_trained_seconds", r.self_seconds},
+          {"graph_vertices", r.graph_vertices}};
+}
+
+}  // namespace umbra::experiment
