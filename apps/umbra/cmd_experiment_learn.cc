@@ -61,6 +61,11 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
   motion->add_option("--seed", m->seed, "Random seed")->capture_default_str();
   motion->add_option("--threads", m->threads, "Worker threads")->check(NonNegative());
   motion->add_option("--cache", m->cache, "Folder keeping retargeted clips");
+  motion->add_flag("--thesis-only", m->thesis_only,
+                   "Both runs without umbra's additions to BIHS (polish, restarts, retries)");
+  motion->add_option("--eps-sn", m->eps_sn_mm, "eps_sn of the self-trained graph, mm")
+      ->capture_default_str()
+      ->check(NonNegative());
   motion->add_option("--out", *m_out, "Output folder")->required();
   motion->add_flag("--json", global.json, "Print a JSON summary");
   motion->add_flag("--quiet,-q", global.quiet, "No progress output");
@@ -80,7 +85,7 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
             "ratio %.3f; mean joint error %.1f mm against %.1f mm (ratio %.3f)\n",
             r.frames, 100 * r.reduced_fraction, r.known, r.no_motion, r.evaluations_ratio,
             r.self_mean_mm, r.plain_mean_mm, r.error_ratio);
-        std::cout << "wrote " << *m_out << "/results.md\n";
+        std::printf("wrote %s/self_trained_eps%g/results.md\n", m_out->c_str(), m->eps_sn_mm);
       }
       return 0;
     }

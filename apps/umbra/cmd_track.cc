@@ -79,6 +79,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Where the grown motion graph goes (default: OUT/motion_graph.umg)");
   cmd->add_flag("--learn,!--no-learn", args->options.learn,
                 "Grow the motion graph with the unknown motion of the run (default on)");
+  cmd->add_option("--eps-sn", args->options.new_graph_eps_sn_mm,
+                  "eps_sn (mm) of a graph that --motion-model starts empty (thesis: 50)")
+      ->capture_default_str()
+      ->check(NonNegative());
   cmd->add_option("--update-delay", args->options.update_delay_s,
                   "Seconds before new graph vertices are searched (thesis: about 2)")
       ->capture_default_str()

@@ -30,6 +30,24 @@ std::vector<std::string> Cases(const fs::path& stats) {
   return out;
 }
 
+// Sums of stats.csv columns: evaluations (1) and seconds (2).
+double SumColumn(const fs::path& stats, int column) {
+  std::ifstream in(stats);
+  std::string line;
+  std::getline(in, line);
+  double sum = 0;
+  while (std::getline(in, line)) {
+    size_t at = 0;
+    for (int c = 0; c < column; ++c) at = line.find(',', at) + 1;
+    sum += std::stod(line.substr(at));
+  }
+  return sum;
+}
+std::int64_t Evaluations(const fs::path& stats) {
+  return static_cast<std::int64_t>(SumColumn(stats, 1));
+}
+double Seconds(const fs::path& stats) { return SumColumn(stats, 2); }
+
 void Plot(const eval::ErrorSummary& plain, const eval::ErrorSummary& self,
           const std::vector<std::string>& cases, const fs::path& path) {
   constexpr int kW = 1000, kH = 460, kLeft = 60, kRight = 180, kTop = 40, kBottom = 70;
@@ -119,21 +137,30 @@ MotionModelResult RunMotionModel(const MotionModelOptions& o) {
   base.strategy = o.strategy;
   base.seed = o.seed;
   base.threads = o.threads;
-  base.refine = false;  // the thesis's BIHS (6.2: 800 particles, 10 layers)
+  base.refine = !o.thesis_only;
+  // The plain run depends on the recording and the strategy only: a rerun into the same folder
+  // (e.g. with another eps_sn) continues or reuses it.
+  base.resume = true;
   say("tracking with plain BIHS");
   const track::TrackSummary plain = track::Track(capture, o.out / "plain", base);
   track::TrackOptions self = base;
-  fs::remove(o.out / "self_trained" / "start.umg");
-  self.motion_model = (o.out / "self_trained" / "start.umg").string();  // missing: empty graph
-  self.motion_model_out = (o.out / "self_trained" / "motion_graph.umg").string();
+  self.resume = false;
+  char name[64];
+  std::snprintf(name, sizeof name, "self_trained_eps%g", o.eps_sn_mm);
+  const fs::path self_dir = o.out / name;
+  fs::create_directories(self_dir);
+  fs::remove(self_dir / "start.umg");
+  self.motion_model = (self_dir / "start.umg").string();  // missing: an empty graph
+  self.motion_model_out = (self_dir / "motion_graph.umg").string();
+  self.new_graph_eps_sn_mm = o.eps_sn_mm;
   say("tracking with the self-trained motion model");
-  const track::TrackSummary learned = track::Track(capture, o.out / "self_trained", self);
+  const track::TrackSummary learned = track::Track(capture, self_dir, self);
 
   const auto truth_track = io::ReadJointTrack(truth);
   const auto ep =
       eval::CompareJointTracks(truth_track, io::ReadJointTrack(o.out / "plain" / "joints.csv"));
-  const auto es = eval::CompareJointTracks(
-      truth_track, io::ReadJointTrack(o.out / "self_trained" / "joints.csv"));
+  const auto es =
+      eval::CompareJointTracks(truth_track, io::ReadJointTrack(self_dir / "joints.csv"));
 
   MotionModelResult r;
   r.frames = learned.frames;
@@ -141,29 +168,32 @@ MotionModelResult RunMotionModel(const MotionModelOptions& o) {
   r.no_motion = learned.no_motion_frames;
   r.unknown = learned.unknown_frames;
   r.reduced_fraction = r.frames > 0 ? double(r.known + r.no_motion) / r.frames : 0;
-  r.plain_evaluations = plain.evaluations;
-  r.self_evaluations = learned.evaluations;
-  r.evaluations_ratio = double(learned.evaluations) / std::max<std::int64_t>(1, plain.evaluations);
+  // From stats.csv: a reused plain run evaluated nothing in this call.
+  r.plain_evaluations = Evaluations(o.out / "plain" / "stats.csv");
+  r.self_evaluations = Evaluations(self_dir / "stats.csv");
+  r.evaluations_ratio = double(r.self_evaluations) / std::max<std::int64_t>(1, r.plain_evaluations);
   r.plain_mean_mm = ep.mean_mm;
   r.self_mean_mm = es.mean_mm;
   r.plain_max_mm = ep.max_mm;
   r.self_max_mm = es.max_mm;
   r.error_ratio = es.mean_mm / std::max(1e-9, ep.mean_mm);
-  r.plain_seconds = plain.seconds;
+  r.plain_seconds = Seconds(o.out / "plain" / "stats.csv");
   r.self_seconds = learned.seconds;
   r.graph_vertices = learned.graph_vertices;
+  r.eps_sn_mm = o.eps_sn_mm;
 
-  Plot(ep, es, Cases(o.out / "self_trained" / "stats.csv"), o.out / "motion_model.png");
+  Plot(ep, es, Cases(self_dir / "stats.csv"), self_dir / "motion_model.png");
   std::ostringstream md;
   char line[512];
   md << "# Self-trained motion model (thesis 6.2.1)\n\nclips:";
   for (const auto& c : o.clips) md << " " << c;
   std::snprintf(line, sizeof line,
                 "\n\nrepeated %d times, %d frames at 25 fps, clean silhouettes, rig %s, strategy "
-                "%s (thesis settings), seed %llu; the self-trained run starts with an empty "
-                "graph\n\n",
+                "%s%s, seed %llu; the self-trained run starts with an empty "
+                "graph, eps_sn %.0f mm\n\n",
                 o.repeat, r.frames, o.rig.c_str(), o.strategy.c_str(),
-                static_cast<unsigned long long>(o.seed));
+                o.thesis_only ? " as in the thesis" : " with umbra's additions",
+                static_cast<unsigned long long>(o.seed), o.eps_sn_mm);
   md << line;
   md << "| run | mean joint error (mm) | max (mm) | evaluations | s |\n|---|---|---|---|---|\n";
   std::snprintf(line, sizeof line, "| plain BIHS | %.1f | %.1f | %lld | %.0f |\n", r.plain_mean_mm,
@@ -178,8 +208,9 @@ MotionModelResult RunMotionModel(const MotionModelOptions& o) {
                 r.known, r.no_motion, r.unknown, r.reduced_fraction, r.evaluations_ratio,
                 r.error_ratio, r.graph_vertices);
   md << line;
-  std::ofstream(o.out / "results.md") << md.str();
-  std::ofstream(o.out / "results.json") << ToJson(r).dump(1) << "\n";
+  std::ofstream(self_dir / "results.md") << md.str();
+  std::ofstream(self_dir / "results.json") << ToJson(r).dump(1) << "\n";
+  (void)plain;
   return r;
 }
 
@@ -195,11 +226,12 @@ nlohmann::json ToJson(const MotionModelResult& r) {
           {"plain_mean_mm", r.plain_mean_mm},
           {"self_trained_mean_mm", r.self_mean_mm},
           {"plain_max_mm", r.plain_max_mm},
-          {"self_trained_max_mm", r.self_mean_mm > 0 ? r.self_max_mm : 0.0},
+          {"self_trained_max_mm", r.self_max_mm},
           {"error_ratio", r.error_ratio},
           {"plain_seconds", r.plain_seconds},
           {"self_trained_seconds", r.self_seconds},
-          {"graph_vertices", r.graph_vertices}};
+          {"graph_vertices", r.graph_vertices},
+          {"eps_sn_mm", r.eps_sn_mm}};
 }
 
 }  // namespace umbra::experiment

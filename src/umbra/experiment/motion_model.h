@@ -23,6 +23,10 @@ struct MotionModelOptions {
   std::string strategy = "bihs";
   std::uint64_t seed = 1;
   int threads = 0;
+  double eps_sn_mm = 50.0;  // of the self-trained graph (thesis: 5 cm)
+  // true: the thesis's BIHS without umbra's additions (polish, restarts, retries); false:
+  // umbra's default BIHS. The self-trained run uses the same, scaled.
+  bool thesis_only = false;
   std::filesystem::path out;
   std::filesystem::path cache;  // retargeted clips; empty: out/motions
   std::function<void(const std::string&)> progress;
@@ -39,10 +43,12 @@ struct MotionModelResult {
   double error_ratio = 0;
   double plain_seconds = 0, self_seconds = 0;
   int graph_vertices = 0;
+  double eps_sn_mm = 50.0;
 };
 
-// Writes out/sequence.json (+ .labels.csv), out/capture, out/plain, out/self_trained,
-// out/results.md, out/results.json and out/motion_model.png. Throws InputError for bad clips.
+// Writes out/sequence.json (+ .labels.csv), out/capture, out/plain (reused when it is there),
+// out/self_trained_eps<eps_sn> with results.md, results.json and motion_model.png. Throws
+// InputError for bad clips.
 MotionModelResult RunMotionModel(const MotionModelOptions& options);
 nlohmann::json ToJson(const MotionModelResult& r);
 

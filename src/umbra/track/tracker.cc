@@ -52,6 +52,7 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
     j["motion_model"] = o.motion_model;
     j["learn"] = o.learn;
     j["update_delay_s"] = o.update_delay_s;
+    j["new_graph_eps_sn_mm"] = o.new_graph_eps_sn_mm;
   }
   return j;
 }
@@ -155,6 +156,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
       throw InputError("--resume", "", "a run with --motion-model cannot be resumed");
     learn::GraphSettings g;
     g.set = options.set;
+    g.eps_sn_mm = options.new_graph_eps_sn_mm;
     learn::MotionGraph graph = fs::exists(options.motion_model)
                                    ? learn::MotionGraph::Load(options.motion_model)
                                    : learn::MotionGraph(g);

@@ -73,6 +73,7 @@ struct TrackOptions {
   // Where the grown graph is written at the end (empty: <out>/motion_graph.umg).
   std::string motion_model_out;
   bool learn = true;                           // false: the graph only predicts, it does not grow
+  double new_graph_eps_sn_mm = 50.0;           // eps_sn of an empty graph started here (Eq. 6.6)
   double update_delay_s = 2.0;                 // delay before new vertices are searched (6.1.2)
   int change_threshold = 50;                   // eps_ad: grey-level difference of a changed pixel
   double change_pixels_per_megapixel = 271.0;  // eps_pc (30 at 384 x 288)
