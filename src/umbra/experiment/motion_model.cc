@@ -137,7 +137,7 @@ MotionModelResult RunMotionModel(const MotionModelOptions& o) {
   base.strategy = o.strategy;
   base.seed = o.seed;
   base.threads = o.threads;
-  base.refine = !o.thesis_only;
+  base.thesis_only = o.thesis_only;
   // The plain run depends on the recording and the strategy only: a rerun into the same folder
   // (e.g. with another eps_sn) continues or reuses it.
   base.resume = true;

@@ -32,7 +32,7 @@ TrackOptions Small() {
   o.strategy = "bihs";
   o.budget = 1500;
   o.seed = 7;
-  o.refine = false;
+  o.thesis_only = true;
   return o;
 }
 
