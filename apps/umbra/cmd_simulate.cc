@@ -80,6 +80,10 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--dynamic", o.dynamic, "Moving object: door, box (carried) or none")
       ->capture_default_str();
   cmd->add_flag("--second-person", o.second_person, "A second person walks through the scene");
+  cmd->add_option("--people", o.people,
+                  "People to track (1-3): the others replay the motion on their own bodies and "
+                  "clothes, passing and crossing the first")
+      ->capture_default_str();
   cmd->add_option("--background-frames", o.background_frames,
                   "Frames of the empty-scene clip per camera")
       ->capture_default_str();
@@ -104,6 +108,7 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
     if (opts.occluder != "none") gen += " --occluder " + opts.occluder;
     if (opts.dynamic != "none") gen += " --dynamic " + opts.dynamic;
     if (opts.second_person) gen += " --second-person";
+    if (opts.people != 1) gen += " --people " + std::to_string(opts.people);
     opts.generator = gen;
     std::unique_ptr<ProgressBar> bar;
     std::string stage;

@@ -31,6 +31,8 @@ enum Label : std::uint8_t {
   kLabelWall = 6,
   kLabelCeiling = 7,
   kLabelFurniture = 8,
+  // People 2, 3, ... of a capture of several subjects (StudioOptions::people): 9, 10, ...
+  kLabelPeople = 9,
 };
 
 // Depth, label and colour per pixel (row-major, width * height). Colour is BGR in [0, 255]

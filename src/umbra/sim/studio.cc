@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -189,6 +190,24 @@ Eigen::Vector2d Rotate(const Eigen::Vector2d& u, double deg) {
   return {std::cos(a) * u.x() - std::sin(a) * u.y(), std::sin(a) * u.x() + std::cos(a) * u.y()};
 }
 
+// The motion turned by `yaw` (rad) about the vertical through `centre` and moved by `offset`
+// (mm, floor plane): the pelvis path is rotated and the heading (BEC.rt, a rotation about the
+// world vertical, as the builtin motions' paths use it) turned with it.
+io::Motion Relocated(const io::Motion& m, const Eigen::Vector2d& centre, double yaw,
+                     const Eigen::Vector2d& offset) {
+  io::Motion out = m;
+  const int ix = Index(*m.set, "BEC.x"), iy = Index(*m.set, "BEC.y"), irt = Index(*m.set, "BEC.rt");
+  UMBRA_CHECK(ix >= 0 && iy >= 0 && irt >= 0, "the motion's set has no root translation");
+  const Eigen::Rotation2Dd r(yaw);
+  for (Eigen::VectorXd& p : out.poses) {
+    const Eigen::Vector2d xy = centre + r * (Eigen::Vector2d(p[ix], p[iy]) - centre) + offset;
+    p[ix] = xy.x();
+    p[iy] = xy.y();
+    p[irt] += yaw;
+  }
+  return out;
+}
+
 std::string SafeName(const std::string& name, int index) {
   const bool ok = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) {
     return std::isalnum(c) || c == '_' || c == '-';
@@ -213,6 +232,16 @@ struct Studio::Impl {
   io::Motion person_motion;
   std::unique_ptr<body::BodyModel> person_model;
   Appearance person_look;
+  // People 2.. of a capture of several subjects (options.people).
+  struct Other {
+    std::string name;
+    ChosenShape who;
+    io::Motion motion;
+    std::unique_ptr<body::BodyModel> model;
+    Appearance look;
+    std::uint8_t label = kLabelPeople;
+  };
+  std::vector<Other> others;
   io::DynamicObject dynamic;
   int dynamic_part = -1;
   Volume volume;
@@ -233,6 +262,7 @@ struct Studio::Impl {
     std::vector<Eigen::Vector3f> subject, subject_normals;
     std::vector<Eigen::Vector3f> person, person_normals;
     Mesh object;  // door or carried box; empty when none
+    std::vector<std::vector<Eigen::Vector3f>> others, others_normals;  // people 2..
   };
 
   Geometry FrameGeometry(int index) const {
@@ -246,6 +276,14 @@ struct Studio::Impl {
       p.Update(person_motion.set->ToAngles(person_motion.poses[index]));
       PosedVertices(p, person_look.local_vertices, g.person,
                     realistic ? &person_look.local_normals : nullptr, &g.person_normals);
+    }
+    g.others.resize(others.size());
+    g.others_normals.resize(others.size());
+    for (std::size_t k = 0; k < others.size(); ++k) {
+      body::PoseState p(*others[k].model);
+      p.Update(others[k].motion.set->ToAngles(others[k].motion.poses[index]));
+      PosedVertices(p, others[k].look.local_vertices, g.others[k],
+                    realistic ? &others[k].look.local_normals : nullptr, &g.others_normals[k]);
     }
     const double t = (truth.first_frame + index) / truth.fps;
     if (dynamic.type == "door") {
@@ -284,6 +322,8 @@ struct Studio::Impl {
     };
     cast(g.subject, model->surface().triangles);
     if (has_person) cast(g.person, person_model->surface().triangles);
+    for (std::size_t k = 0; k < others.size(); ++k)
+      cast(g.others[k], others[k].model->surface().triangles);
     if (!g.object.vertices.empty()) cast(g.object.vertices, g.object.triangles);
     const cv::Rect box = cv::boundingRect(mask);
     if (box.area() == 0) return;
@@ -350,15 +390,25 @@ struct Studio::Impl {
                                       person_look.albedo, scene.light, kLabelPerson)
                          : Mesh{g.person, person_model->surface().triangles, {}, {}, kLabelPerson},
                canvas);
+    for (std::size_t k = 0; k < others.size(); ++k) {
+      const Other& who = others[k];
+      DrawMesh(camera,
+               realistic ? PersonMesh(g.others[k], g.others_normals[k], who.model->surface(),
+                                      who.look.albedo, scene.light, Label(who.label))
+                         : Mesh{g.others[k], who.model->surface().triangles, {}, {}, who.label},
+               canvas);
+    }
     if (!g.object.vertices.empty()) DrawMesh(camera, g.object, canvas);
     StudioView view;
     view.labels = canvas.LabelImage();
     view.silhouette = canvas.Mask({kLabelSubject, kLabelPerson, kLabelDynamic});
+    for (const Other& who : others) view.silhouette.setTo(255, view.labels == who.label);
     view.image = realistic ? Expose(canvas, cam, time_index) : view.silhouette.clone();
     return view;
   }
 
   void Build();
+  void BuildOthers();
   void BuildScene();
   void BuildCapture();
 };
@@ -380,6 +430,12 @@ void Studio::Impl::Build() {
   if (o.start < 0) throw InputError("--start", std::to_string(o.start), "expected >= 0");
   if (o.background_frames < 0)
     throw InputError("--background-frames", std::to_string(o.background_frames), "expected >= 0");
+  if (o.people < 1 || o.people > 3)
+    throw InputError("--people", std::to_string(o.people), "expected 1, 2 or 3 people");
+  if (o.people > 1 && o.second_person)
+    throw InputError("--people", std::to_string(o.people),
+                     "--second-person adds an untracked passer-by; with --people every person is "
+                     "a subject: use one of the two");
   // Fail on the rig name before the (possibly slow) motion import.
   std::error_code ec;
   const bool preset = IsRigPreset(o.rig);
@@ -404,6 +460,7 @@ void Studio::Impl::Build() {
     dynamic.offset = Eigen::Vector3d(0.5 * truth.shape.lengths[41], 0, 0);  // mid-hand (l42)
     dynamic.size = Eigen::Vector3d(220, 170, 240);
   }
+  if (o.people > 1) BuildOthers();
 
   // The capture volume: every drawn vertex of the clip (and the carried box).
   volume.min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
@@ -412,6 +469,8 @@ void Studio::Impl::Build() {
     const Geometry g = FrameGeometry(k);
     for (const Eigen::Vector3f& v : g.subject) volume.Extend(v.cast<double>());
     for (const Eigen::Vector3f& v : g.object.vertices) volume.Extend(v.cast<double>());
+    for (const auto& person : g.others)
+      for (const Eigen::Vector3f& v : person) volume.Extend(v.cast<double>());
   }
   volume = volume.Grown(kVolumeMarginMm);
 
@@ -429,6 +488,62 @@ void Studio::Impl::Build() {
   }
   BuildScene();
   BuildCapture();
+}
+
+void Studio::Impl::BuildOthers() {
+  // Where the first person walks: the mean of its pelvis path and its direction of travel.
+  const ParameterSet& set = *truth.set;
+  const int ix = set.Find("BEC.x"), iy = set.Find("BEC.y");
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const Eigen::VectorXd& p : truth.poses) centre += Eigen::Vector2d(p[ix], p[iy]);
+  centre /= std::max(1, truth.num_frames());
+  Eigen::Vector2d travel = Eigen::Vector2d(truth.poses.back()[ix], truth.poses.back()[iy]) -
+                           Eigen::Vector2d(truth.poses.front()[ix], truth.poses.front()[iy]);
+  travel = travel.norm() > 300 ? travel.normalized() : Eigen::Vector2d(1, 0);
+  const Eigen::Vector2d side(-travel.y(), travel.x());
+  for (int k = 1; k < o.people; ++k) {
+    Other p;
+    p.name = "person" + std::to_string(k + 1);
+    p.label = static_cast<std::uint8_t>(kLabelPeople + k - 1);
+    // Another body of the other sex first, then of the first's (shapes and clothes differ).
+    const std::string sex = (k % 2 == 1) == (who.sex == "male") ? "female" : "male";
+    std::mt19937_64 rng = Rng(o.seed, 0x9E0F1E + k);
+    p.who.shape = body::ShapeSpace::Builtin(sex).Sample(rng, 0.8);
+    p.who.sex = sex;
+    p.who.description = "random " + sex + " (person " + std::to_string(k + 1) + ")";
+    p.model = std::make_unique<body::BodyModel>(p.who.shape);
+    io::Motion m = truth;
+    SwapShape(m, p.who.shape);
+    PutOnFloor(m);
+    // person2 walks the other way 0.7 m beside the first's line: they pass each other at
+    // mid-clip, overlapping in the cameras that look along the gap; person3 crosses the line,
+    // 0.9 m behind the meeting point, so it meets both soon after.
+    if (k == 1)
+      p.motion = Relocated(m, centre, math::kPi, 700.0 * side);
+    else
+      p.motion = Relocated(m, centre, 0.5 * math::kPi, -900.0 * travel);
+    p.motion.first_frame = truth.first_frame;
+    if (realistic) {
+      // Clothes that differ from everyone's so far, shirt and trousers (the appearance models
+      // tell people apart by them, 5.3.4): the first draw whose colours nobody wears yet.
+      auto garment = [](const Appearance& look, const char* what) {
+        const std::size_t at = look.description.find(what);
+        return at == std::string::npos ? std::string() : look.description.substr(at, 18);
+      };
+      for (int attempt = 0; attempt < 32; ++attempt) {
+        p.look = ClothedAppearance(*p.model, MixSeeds(o.seed, 0xC1074E5 + 977 * k, attempt));
+        bool distinct = garment(p.look, "shirt") != garment(look, "shirt") &&
+                        garment(p.look, "trousers") != garment(look, "trousers");
+        for (const Other& q : others)
+          distinct = distinct && garment(p.look, "shirt") != garment(q.look, "shirt") &&
+                     garment(p.look, "trousers") != garment(q.look, "trousers");
+        if (distinct) break;
+      }
+    } else {
+      p.look = PlainAppearance(*p.model);
+    }
+    others.push_back(std::move(p));
+  }
 }
 
 void Studio::Impl::BuildScene() {
@@ -671,7 +786,23 @@ void Studio::Impl::BuildCapture() {
   }
   s.initial_set = std::string(truth.set->name());
   s.initial_values = io::PoseToFileUnits(*truth.set, truth.poses[0]);
+  if (!others.empty()) s.name = "person1";
   c.subjects.push_back(s);
+  for (const Other& p : others) {
+    io::CaptureSubject q;
+    q.name = p.name;
+    if (o.start_shape == "true") {
+      q.shape_file = "groundtruth/" + p.name + "/shape.json";
+      q.shape = p.motion.shape;
+    } else {
+      q.shape_file = "subject/" + p.name + "_start_shape.json";
+      q.shape = p.who.sex == "female" ? body::ShapeSpace::Builtin("female").MeanShape()
+                                      : body::Shape::MeanMale();
+    }
+    q.initial_set = std::string(p.motion.set->name());
+    q.initial_values = io::PoseToFileUnits(*p.motion.set, p.motion.poses[0]);
+    c.subjects.push_back(q);
+  }
   c.groundtruth.joints = "groundtruth/joints.csv";
   c.groundtruth.motion = "groundtruth/motion.json";
   c.groundtruth.shape = "groundtruth/shape.json";
@@ -683,6 +814,14 @@ void Studio::Impl::BuildCapture() {
         look.description + ".";
   else
     notes += "Images are the true silhouettes of the subject's shape (thesis 4.6.1).";
+  if (!others.empty()) {
+    notes += " " + std::to_string(o.people) +
+             " people, one subject each (person1 is groundtruth/joints.csv; every person's ground "
+             "truth is in groundtruth/<subject>/):";
+    for (const Other& p : others)
+      notes += " " + p.name + " " + p.who.description + ", " +
+               (realistic ? p.look.description : std::string("plain")) + ";";
+  }
   c.groundtruth.notes = notes;
 }
 
@@ -705,11 +844,21 @@ const Volume& Studio::volume() const { return impl_->volume; }
 int Studio::num_frames() const { return impl_->truth.num_frames(); }
 const io::Capture& Studio::capture() const { return impl_->capture; }
 
-std::array<Eigen::Vector3d, body::kNumJointPoints> Studio::TrueJoints(int index) const {
+std::array<Eigen::Vector3d, body::kNumJointPoints> Studio::TrueJoints(int index, int person) const {
   UMBRA_CHECK(index >= 0 && index < num_frames(), "frame index out of range");
-  body::PoseState state(*impl_->model);
-  state.Update(impl_->truth.set->ToAngles(impl_->truth.poses[index]));
+  UMBRA_CHECK(person >= 0 && person <= static_cast<int>(impl_->others.size()),
+              "person out of range");
+  const body::BodyModel& model = person == 0 ? *impl_->model : *impl_->others[person - 1].model;
+  const io::Motion& motion = PersonTruth(person);
+  body::PoseState state(model);
+  state.Update(motion.set->ToAngles(motion.poses[index]));
   return state.JointPoints();
+}
+
+const io::Motion& Studio::PersonTruth(int person) const {
+  UMBRA_CHECK(person >= 0 && person <= static_cast<int>(impl_->others.size()),
+              "person out of range");
+  return person == 0 ? impl_->truth : impl_->others[person - 1].motion;
 }
 
 StudioView Studio::Render(int index, int camera) const {
@@ -778,6 +927,16 @@ StudioSummary Studio::Write(const fs::path& out) const {
     io::WriteShapeFile(gt / "rendered_shape.json", rendered);
   }
   if (m.has_person) io::WriteMotion(gt / "second_person.json", m.person_motion);
+  if (!m.others.empty()) {
+    auto write_person = [&](const std::string& name, const io::Motion& motion) {
+      fs::create_directories(gt / name);
+      io::WriteMotion(gt / name / "motion.json", motion);
+      io::WriteJointTrack(gt / name / "joints.csv", io::ComputeJointTrack(motion));
+      io::WriteShapeFile(gt / name / "shape.json", motion.shape);
+    };
+    write_person("person1", m.truth);
+    for (const Impl::Other& p : m.others) write_person(p.name, p.motion);
+  }
   for (std::size_t i = 0; i < m.capture.cameras.size(); ++i) {
     const io::CaptureCamera& cc = m.capture.cameras[i];
     std::error_code ec;

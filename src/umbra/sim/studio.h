@@ -50,6 +50,11 @@ struct StudioOptions {
   std::string occluder = "none";                // "none", "table", "chair"
   std::string dynamic = "none";                 // "none", "door", "box"
   bool second_person = false;
+  // People in the scene (1-3, thesis 5.3.4): every one is a subject of the capture (named
+  // person1, person2, ...) with ground truth of its own. The others replay the motion of the first
+  // (on their own body shape and clothes), turned and shifted so that they walk past and around
+  // each other: person2 the other way along a line beside the first's path, person3 across it.
+  int people = 1;
   int background_frames = 30;
   // The shape written as the tracker's starting shape: "true" (the subject's true shape) or
   // "mean" (the mean shape of the subject's sex).
@@ -105,8 +110,11 @@ class Studio {
   // The capture description that Write() writes (paths relative to the capture folder).
   const io::Capture& capture() const;
 
-  // The true joint points of frame `index` (0 .. num_frames() - 1), mm, world.
-  std::array<Eigen::Vector3d, body::kNumJointPoints> TrueJoints(int index) const;
+  // The true joint points of frame `index` (0 .. num_frames() - 1), mm, world, of person
+  // `person` (0 = the first subject).
+  std::array<Eigen::Vector3d, body::kNumJointPoints> TrueJoints(int index, int person = 0) const;
+  // The true motion of person `person` (0: truth()).
+  const io::Motion& PersonTruth(int person) const;
   // Renders frame `index` for camera `camera`. Thread-safe.
   StudioView Render(int index, int camera) const;
   // Frame `index` (0 .. background_frames - 1) of the empty scene's clip. Thread-safe.

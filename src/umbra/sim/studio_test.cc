@@ -277,6 +277,59 @@ TEST(Studio, RetargetsABvhClip) {
   EXPECT_GT(cv::countNonZero(studio.Render(0, 0).silhouette), 200);
 }
 
+TEST(Studio, SeveralPeopleWalkPastEachOtherWithTruthOfTheirOwn) {
+  StudioOptions o = Options("builtin:walk-line", 30);
+  o.people = 3;
+  o.resolution = camera::ImageSize{192, 144};
+  const Studio studio(o);
+  const io::Capture& c = studio.capture();
+  ASSERT_EQ(c.subjects.size(), 3u);
+  EXPECT_EQ(c.subjects[0].name, "person1");
+  EXPECT_EQ(c.subjects[2].name, "person3");
+  // Each person's true joints project into the pixels labelled with that person (or a person
+  // in front), and the people's paths: person2 walks against person1, person3 across.
+  const int last = studio.num_frames() - 1;
+  auto travel = [&](int person) {
+    const Eigen::Vector3d d =
+        studio.TrueJoints(last, person)[body::kBEC] - studio.TrueJoints(0, person)[body::kBEC];
+    return Eigen::Vector2d(d.x(), d.y()).normalized();
+  };
+  EXPECT_LT(travel(0).dot(travel(1)), -0.9);
+  EXPECT_LT(std::abs(travel(0).dot(travel(2))), 0.3);
+  for (int person = 0; person < 3; ++person) {
+    const StudioView v = studio.Render(0, 0);
+    const std::uint8_t label = person == 0 ? kLabelSubject : kLabelPeople + person - 1;
+    EXPECT_GT(cv::countNonZero(v.labels == label), 30) << "person " << person;
+    const Eigen::Vector2d px = studio.rig()[0].Project(studio.TrueJoints(0, person)[body::kBEC]);
+    const cv::Mat people = (v.labels == kLabelSubject) | (v.labels >= kLabelPeople);
+    EXPECT_TRUE(NearMask(people, px, 1)) << "person " << person;
+  }
+  const fs::path out = testing::ScratchDir("studio_people");
+  studio.Write(out);
+  for (const char* name : {"person1", "person2", "person3"})
+    EXPECT_TRUE(fs::exists(out / "groundtruth" / name / "joints.csv")) << name;
+  const io::Capture back = io::ReadCapture(out);
+  ASSERT_EQ(back.subjects.size(), 3u);
+  EXPECT_TRUE(back.subjects[1].shape.has_value());
+}
+
+TEST(StudioBadArg, PeopleOutOfRange) {
+  for (int n : {0, 10, -1}) {
+    StudioOptions o = Options("builtin:wave", 1);
+    o.people = n;
+    try {
+      Studio studio(o);
+      FAIL() << "no InputError for " << n;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr("--people"));
+    }
+  }
+  StudioOptions o = Options("builtin:wave", 1);
+  o.people = 2;
+  o.second_person = true;
+  EXPECT_THROW(Studio{o}, InputError);
+}
+
 }  // namespace
 }  // namespace umbra::sim
 
