@@ -87,6 +87,15 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Seconds before new graph vertices are searched (thesis: about 2)")
       ->capture_default_str()
       ->check(NonNegative());
+  cmd->add_flag("--appearance", args->options.appearance,
+                "Colour appearance term for the head (thesis 5.1; colour captures)");
+  cmd->add_flag("--layers", args->options.layers,
+                "Layered environment model: blocking polygons/occluder boxes and foreground that "
+                "does not look human filtered out (thesis 5.2; colour captures)");
+  cmd->add_option("--subjects", args->options.subjects,
+                  "Subjects of capture.toml to track (default: all; several are tracked "
+                  "together, one output folder each)")
+      ->delimiter(',');
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
 

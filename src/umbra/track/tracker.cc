@@ -1,5 +1,7 @@
 #include "umbra/track/tracker.h"
 
+#include "umbra/track/scene_tracker.h"
+
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -95,6 +97,8 @@ std::vector<cv::Mat> ChangeImages(const std::vector<image::Mask>& masks) {
 
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress) {
+  // Several people, the colour term or the environment layers: the scene tracker (chapter 5).
+  if (UsesSceneTracker(capture, options)) return TrackScene(capture, out, options, progress);
   // --- Everything that can be refused is checked before any work starts.
   // A subject without an initial pose or shape is initialised first (TrackOptions::initialize).
   const bool initialize =
@@ -478,6 +482,7 @@ nlohmann::json ToJson(const TrackSummary& s) {
         {"graph_vertices", s.graph_vertices},
         {"labels", s.labels}};
   }
+  if (!s.subjects.empty()) j["subjects"] = s.subjects;
   return j;
 }
 

@@ -77,6 +77,13 @@ struct TrackOptions {
   double update_delay_s = 2.0;                 // delay before new vertices are searched (6.1.2)
   int change_threshold = 50;                   // eps_ad: grey-level difference of a changed pixel
   double change_pixels_per_megapixel = 271.0;  // eps_pc (30 at 384 x 288)
+  // Thesis chapter 5 (track/scene_tracker.h): the colour appearance term for the head (5.1),
+  // the layered environment model (5.2: blocking layers and non-human foreground filtered by
+  // the learned appearance), and which subjects of the capture to track (empty = all; every
+  // other tracked person's model is an occluder of each one, 5.3.4).
+  bool appearance = false;
+  bool layers = false;
+  std::vector<std::string> subjects;
 };
 
 struct FrameReport {
@@ -100,6 +107,7 @@ struct TrackSummary {
   double init_mean_iou = 0;    // of the first pose found (0 on a resume)
   std::filesystem::path out;
   std::filesystem::path contact_sheet;  // overlays/contact_sheet.png; empty without overlays
+  std::vector<std::string> subjects;    // the subjects tracked (out/<subject>/ when several)
   // What went wrong on the side (an overlay that could not be drawn: tracking goes on without
   // overlays rather than losing work).
   std::vector<std::string> warnings;
