@@ -95,8 +95,8 @@ bool UsesSceneTracker(const io::Capture& capture, const TrackOptions& options) {
 }
 
 const std::vector<cv::Scalar>& PersonColours() {
-  static const std::vector<cv::Scalar> colours = {
-      {0, 230, 0}, {0, 160, 255}, {255, 80, 255}, {255, 255, 0}, {0, 0, 255}, {255, 0, 0}};
+  static const std::vector<cv::Scalar> colours = {{0, 230, 0},   {0, 160, 255}, {255, 80, 255},
+                                                  {255, 255, 0}, {0, 0, 255},   {255, 0, 0}};
   return colours;
 }
 
@@ -118,8 +118,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   } else {
     std::set<std::string> seen;
     for (const std::string& name : options.subjects) {
-      if (!seen.insert(name).second)
-        throw InputError("--subjects", name, "subject named twice");
+      if (!seen.insert(name).second) throw InputError("--subjects", name, "subject named twice");
       int found = -1;
       for (int i = 0; i < static_cast<int>(capture.subjects.size()); ++i)
         if (capture.subjects[i].name == name) found = i;
@@ -127,8 +126,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       subject_index.push_back(found);
     }
   }
-  if (subject_index.empty())
-    throw InputError(toml, "key subjects", "no subject to track");
+  if (subject_index.empty()) throw InputError(toml, "key subjects", "no subject to track");
   {
     std::set<std::string> names;
     for (int i : subject_index) {
@@ -160,7 +158,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   // The blocking layers I_B (5.2.2), once: user polygons or the scene's occluder boxes.
   std::vector<image::Mask> blocking(cams);
   if (options.layers)
-    for (int c = 0; c < cams; ++c) blocking[c] = environment::BlockingLayer(capture, camera_index[c]);
+    for (int c = 0; c < cams; ++c)
+      blocking[c] = environment::BlockingLayer(capture, camera_index[c]);
   observe::ForegroundSource foreground(capture, camera_index);
   std::unique_ptr<io::FrameSource> images =
       colour_images ? io::OpenFrameSource(capture, io::CaptureStream::kImages) : nullptr;
@@ -191,9 +190,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     p->estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
     p->shape = std::make_unique<observe::SilhouetteError>(*p->model, set, rig, options.detail_px);
     if (options.appearance)
-      p->colour = std::make_unique<observe::ColourShapeError>(*p->shape, *p->model, set, rig,
-                                                              p->colours, lut,
-                                                              observe::ColourShapeError::Options{});
+      p->colour = std::make_unique<observe::ColourShapeError>(
+          *p->shape, *p->model, set, rig, p->colours, lut, observe::ColourShapeError::Options{});
     const body::ParameterSet& is = body::ParameterSet::Get(s.initial_set);
     p->pose = is.ConvertTo(io::PoseFromFileUnits(is, s.initial_values), set);
     set.Clamp(p->pose);
@@ -206,8 +204,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     io::WriteRunSettings(p->out / "run.json",
                          RunSettings(capture, options, start, count, names, s.name));
     p->stats = std::make_unique<io::FrameStatsWriter>(p->out / "stats.csv", /*append=*/false);
-    p->joints = std::make_unique<io::JointTrackWriter>(p->out / "joints.csv",
-                                                       io::UmbraJointNames());
+    p->joints =
+        std::make_unique<io::JointTrackWriter>(p->out / "joints.csv", io::UmbraJointNames());
     p->estimates =
         std::make_unique<io::EstimateLogWriter>(p->out / "estimates.bin", set.size(), false);
     fs::remove(p->out / "checkpoint.bin");
@@ -255,7 +253,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
           if (j == k) continue;
           const double other_depth = Depth(rig[c], *people[j]->model, set, people[j]->pose);
           if (other_depth < own_depth)
-            usable = image::Diff(usable, image::Dilate(silhouette(*people[j], c), kOcclusionGrowPx));
+            usable =
+                image::Diff(usable, image::Dilate(silhouette(*people[j], c), kOcclusionGrowPx));
         }
         render::TriangleIndexImage index(rig[c].width(), rig[c].height());
         render::TriangleIndexScratch scratch;
@@ -308,8 +307,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       std::vector<image::Mask> fg(cams), blocked(cams);
       for (int c = 0; c < cams; ++c) {
         fg[c] = layers[c].foreground;
-        image::Mask b = options.layers ? layers[c].Blocked()
-                                       : image::Mask(masks[c].width(), masks[c].height());
+        image::Mask b =
+            options.layers ? layers[c].Blocked() : image::Mask(masks[c].width(), masks[c].height());
         if (several) {
           const double own_depth = Depth(rig[c], *p.model, set, p.pose);
           for (size_t j = 0; j < people.size(); ++j) {

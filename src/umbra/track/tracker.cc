@@ -1,7 +1,5 @@
 #include "umbra/track/tracker.h"
 
-#include "umbra/track/scene_tracker.h"
-
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
@@ -27,6 +25,7 @@
 #include "umbra/learn/prediction.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/observe/silhouette_error.h"
+#include "umbra/track/scene_tracker.h"
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
