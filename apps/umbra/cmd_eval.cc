@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "cli.h"
+#include "umbra/eval/head_orientation.h"
 #include "umbra/eval/held_out.h"
 #include "umbra/eval/joint_error.h"
 #include "umbra/eval/silhouette_fit.h"
@@ -157,8 +158,20 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
     eval::WriteErrorCsv(out / "errors.csv", s);
     eval::WriteErrorPlot(out / "errors.png", s,
                          std::filesystem::path(args->estimate).filename().string());
+    // How far the head is turned from the truth's (thesis 5.1), when both tracks have it.
+    std::optional<eval::HeadOrientationSummary> head;
+    try {
+      head = eval::CompareHeadOrientation(truth, estimate, args->truth, args->estimate);
+    } catch (const InputError&) {
+      // joint CSVs of other skeletons have no eyes: no head orientation
+    }
     if (global.json) {
       nlohmann::json j = eval::ToJson(s);
+      if (head) {
+        j["head_orientation_mean_deg"] = head->mean_deg;
+        j["head_orientation_median_deg"] = head->median_deg;
+        j["head_orientation_max_deg"] = head->max_deg;
+      }
       j["csv"] = (out / "errors.csv").string();
       j["plot"] = (out / "errors.png").string();
       if (fit) j.update(eval::ToJson(*fit));
@@ -169,6 +182,9 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
           s.frames.size(), s.mean_mm, s.median_mm, s.worst_frame, s.max_mm);
       for (size_t j = 0; j < s.joints.size(); ++j)
         std::printf("  %-4s %6.1f mm\n", s.joints[j].c_str(), s.joint_mean_mm[j]);
+      if (head)
+        std::printf("head orientation error: mean %.1f deg (median %.1f, max %.1f)\n",
+                    head->mean_deg, head->median_deg, head->max_deg);
       if (fit) {
         std::printf("silhouette error per frame (Eq. 4.26): estimate %.0f px, truth %.0f px\n",
                     fit->estimate_px_mean, fit->truth_px_mean);

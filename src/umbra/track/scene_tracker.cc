@@ -301,6 +301,15 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       }
     }
 
+    // With overlays, the layers as pictures too (grey blocked, white foreground kept, red
+    // foreground removed as not human): out/layers/<camera>/<frame>.png.
+    if (!painters.empty() && options.layers)
+      for (int c = 0; c < cams; ++c) {
+        const fs::path dir = out / "layers" / names[c];
+        fs::create_directories(dir);
+        cv::imwrite((dir / (io::FormatFramePath("%06d", frame) + ".png")).string(),
+                    environment::LayersPicture(layers[c]));
+      }
     estimate::FrameResult last;
     for (size_t k = 0; k < people.size(); ++k) {
       Person& p = *people[k];
