@@ -111,6 +111,10 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   if (options.resume)
     throw InputError("--resume", "",
                      "resuming is not supported with several subjects, --appearance or --layers");
+  if (!options.motion_model.empty())
+    throw InputError("--motion-model", options.motion_model,
+                     "the self-trained motion model tracks one subject without --appearance or "
+                     "--layers");
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
   std::vector<int> subject_index;
   if (options.subjects.empty()) {
@@ -160,7 +164,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   if (options.layers)
     for (int c = 0; c < cams; ++c)
       blocking[c] = environment::BlockingLayer(capture, camera_index[c]);
-  observe::ForegroundSource foreground(capture, camera_index);
+  observe::ForegroundSource foreground(capture, camera_index, options.segmentation);
   std::unique_ptr<io::FrameSource> images =
       colour_images ? io::OpenFrameSource(capture, io::CaptureStream::kImages) : nullptr;
 
