@@ -71,7 +71,7 @@ Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, i
   j["frames"] = count;
   j["seed"] = o.seed;
   j["budget"] = o.budget;
-  j["refine"] = o.refine;
+  j["thesis_only"] = o.thesis_only;
   j["detail_px"] = o.detail_px;
   j["appearance"] = o.appearance;
   j["layers"] = o.layers;
@@ -180,7 +180,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   if (count <= 0) throw InputError("--frames", "", "expected at least one frame");
   estimate::EstimatorOptions estimator_options;
   estimator_options.budget = options.budget;
-  estimator_options.refine = options.refine;
+  estimator_options.thesis_only = options.thesis_only;
 
   const bool several = subject_index.size() > 1;
   const observe::ColourLut lut;
