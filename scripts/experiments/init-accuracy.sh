@@ -6,12 +6,12 @@
 set -euo pipefail
 umbra=$1 data=$2 out=$3
 mkdir -p "$out"
-clips=(07_03 10_02 02_01_mb 09_01 12_01 13_32 14_07 16_01 02_02 131_01)
+clips=(07_03 10_02 02_01_mb 09_01 12_01 13_32 14_07 16_01 02_02 05_06_mb)
 rigs=(thesis-low3 humaneva4)
 csv="$out/init-accuracy.csv"
 echo "run,clip,rig,start,mean_mm,max_mm,stature_true_mm,stature_mm,stature_error,seconds,key_pose" >"$csv"
 for i in $(seq 1 20); do
-  clip=${clips[$(((i - 1) % 10))]} rig=${rigs[$(((i - 1) / 10))]} start=$((10 * i))
+  clip=${clips[$(((i - 1) % 10))]} rig=${rigs[$(((i - 1) / 10))]} start=$((3 * i % 10))
   cap="$out/cap$i"
   rm -rf "$cap" "$out/init$i".*
   sim=$("$umbra" simulate --motion "$data/mocap/cmu/$clip.bvh" --rig "$rig" --out "$cap" \
