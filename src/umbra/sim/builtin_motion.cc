@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/body/pose_builder.h"
 #include "umbra/body/shape_space.h"
 #include "umbra/math/rotation.h"
 #include "umbra/util/error.h"
@@ -18,52 +19,9 @@ using math::kPi;
 
 const ParameterSet& Tracking() { return ParameterSet::Tracking(); }
 
-int Param(const char* name) {
-  const int i = Tracking().Find(name);
-  UMBRA_CHECK(i >= 0, std::string("tracking set lacks ") + name);
-  return i;
-}
+int Param(const char* name) { return body::TrackingParam(name); }
 
-// Builds key poses in the tracking set from a few intuitive quantities (degrees).
-class PoseBuilder {
- public:
-  PoseBuilder() : pose_(Tracking().NullPose(Eigen::Vector3d::Zero())) {
-    Leg(true, 0, 2);
-    Leg(false, 0, 2);
-    Arm(true, 0, 25, 12);
-    Arm(false, 0, 25, 12);
-  }
-  PoseBuilder& Set(const char* name, double value) {
-    pose_[Param(name)] = value;
-    return *this;
-  }
-  PoseBuilder& SetDeg(const char* name, double deg) { return Set(name, DegToRad(deg)); }
-  // Hip flexion (thigh forwards), knee flexion and hip abduction (outwards), degrees.
-  PoseBuilder& Leg(bool left, double hip, double knee, double abduct = 2) {
-    SetDeg(left ? "OSL.rb" : "OSR.rb", hip);
-    SetDeg(left ? "USL.rn" : "USR.rn", knee);
-    SetDeg(left ? "OSL.rn" : "OSR.rn", left ? abduct : -abduct);
-    return *this;
-  }
-  // A hanging arm swung `forward` degrees in the sagittal plane and `abduct` degrees sideways
-  // (measured in the clavicle frame, whose t axis slopes 10 deg down), elbow flexed `elbow`.
-  // The upper arm direction d in the clavicle frame (t out, n forward, b down) fixes rn and rb:
-  // d = (cos rb cos rn, sin rb cos rn, -sin rn) for R = Rz(rb) Ry(rn) Rx(rt), Eq. 3.36.
-  PoseBuilder& Arm(bool left, double forward, double abduct, double elbow) {
-    const double a = DegToRad(forward), b = DegToRad(abduct);
-    const Eigen::Vector3d d(std::sin(b) * std::cos(a), std::sin(a), std::cos(b) * std::cos(a));
-    const double rn = -std::asin(std::clamp(d.z(), -1.0, 1.0));
-    const double rb = std::atan2(d.y(), d.x());
-    Set(left ? "OAL.rn" : "OAR.rn", left ? rn : -rn);
-    Set(left ? "OAL.rb" : "OAR.rb", rb);
-    SetDeg(left ? "UAL.rn" : "UAR.rn", -elbow);
-    return *this;
-  }
-  const Eigen::VectorXd& pose() const { return pose_; }
-
- private:
-  Eigen::VectorXd pose_;
-};
+using body::PoseBuilder;
 
 struct Key {
   double time;  // seconds in [0, period)
