@@ -60,19 +60,10 @@ struct Person {
   std::unique_ptr<io::EstimateLogWriter> estimates;
 };
 
-Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, int count,
-                 const std::vector<std::string>& cameras, const std::string& subject) {
-  Json j;
-  j["capture"] = fs::absolute(capture.root).lexically_normal().string();
-  j["strategy"] = o.strategy;
-  j["set"] = o.set;
-  j["cameras"] = cameras;
-  j["start"] = start;
-  j["frames"] = count;
-  j["seed"] = o.seed;
-  j["budget"] = o.budget;
-  j["thesis_only"] = o.thesis_only;
-  j["detail_px"] = o.detail_px;
+// run.json of one subject's folder: the one-person settings, and what the scene adds.
+Json SceneRunSettings(const io::Capture& capture, const TrackOptions& o, int start, int count,
+                      const std::vector<std::string>& cameras, const std::string& subject) {
+  Json j = RunSettings(capture, o, start, count, cameras);
   j["appearance"] = o.appearance;
   j["layers"] = o.layers;
   j["subject"] = subject;
@@ -206,7 +197,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     p->seed = k == 0 ? options.seed : math::MixSeeds(options.seed, 0x9E0F1E, k);
     fs::create_directories(p->out);
     io::WriteRunSettings(p->out / "run.json",
-                         RunSettings(capture, options, start, count, names, s.name));
+                         SceneRunSettings(capture, options, start, count, names, s.name));
     p->stats = std::make_unique<io::FrameStatsWriter>(p->out / "stats.csv", /*append=*/false);
     p->joints =
         std::make_unique<io::JointTrackWriter>(p->out / "joints.csv", io::UmbraJointNames());

@@ -35,29 +35,6 @@ namespace {
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
-Json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, int count,
-                 const std::vector<std::string>& cameras) {
-  Json j;
-  j["capture"] = fs::absolute(capture.root).lexically_normal().string();
-  j["strategy"] = o.strategy;
-  j["set"] = o.set;
-  j["cameras"] = cameras;
-  j["start"] = start;
-  j["frames"] = count;
-  j["seed"] = o.seed;
-  j["budget"] = o.budget;
-  j["thesis_only"] = o.thesis_only;
-  j["detail_px"] = o.detail_px;
-  j["segmentation"] = o.segmentation;
-  if (!o.motion_model.empty()) {
-    j["motion_model"] = o.motion_model;
-    j["learn"] = o.learn;
-    j["update_delay_s"] = o.update_delay_s;
-    j["new_graph_eps_sn_mm"] = o.new_graph_eps_sn_mm;
-  }
-  return j;
-}
-
 // The particle set of Alg. 6.1 lines 12-15: the current estimate and the predicted poses,
 // weighted by the observation (Eq. 4.27, sharpened by Eq. 4.29 with beta = 8).
 estimate::ParticleSet PredictedParticles(const Eigen::VectorXd& current,
@@ -93,6 +70,29 @@ std::vector<cv::Mat> ChangeImages(const std::vector<image::Mask>& masks) {
 }
 
 }  // namespace
+
+nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& o, int start, int count,
+                           const std::vector<std::string>& cameras) {
+  Json j;
+  j["capture"] = fs::absolute(capture.root).lexically_normal().string();
+  j["strategy"] = o.strategy;
+  j["set"] = o.set;
+  j["cameras"] = cameras;
+  j["start"] = start;
+  j["frames"] = count;
+  j["seed"] = o.seed;
+  j["budget"] = o.budget;
+  j["thesis_only"] = o.thesis_only;
+  j["detail_px"] = o.detail_px;
+  j["segmentation"] = o.segmentation;
+  if (!o.motion_model.empty()) {
+    j["motion_model"] = o.motion_model;
+    j["learn"] = o.learn;
+    j["update_delay_s"] = o.update_delay_s;
+    j["new_graph_eps_sn_mm"] = o.new_graph_eps_sn_mm;
+  }
+  return j;
+}
 
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress) {

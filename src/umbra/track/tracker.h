@@ -130,4 +130,8 @@ TrackSummary Track(const io::Capture& capture, const std::filesystem::path& out,
 // evaluations, restarts, retries, out, trc, warnings, and contact_sheet with overlays.
 nlohmann::json ToJson(const TrackSummary& summary);
 
+// The settings of a run as run.json records them; a resume must match them.
+nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& options, int start,
+                           int count, const std::vector<std::string>& cameras);
+
 }  // namespace umbra::track
