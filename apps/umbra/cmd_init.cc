@@ -94,6 +94,7 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
       j["evaluations"] = r.evaluations;
       j["stature_mm"] = r.stature_mm;
       j["scale_warning"] = r.scale_warning;
+      j["shape_at_bound"] = r.shape_at_bound;
       j["sex"] = r.sex;
       j["coefficients"] =
           std::vector<double>(r.coefficients.data(), r.coefficients.data() + r.coefficients.size());
@@ -146,11 +147,17 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
       std::printf(
           "  all      silhouette error %7.0f px (%5.1f %% of the foreground), mean IoU %.3f\n",
           r.error_px, 100.0 * fraction, r.mean_iou);
-      if (r.scale_warning)
+      if (r.scale_warning && !r.shape_at_bound)
         std::printf(
             "warning: stature %.2f m is outside %.2f-%.2f m: likely calibration scale error\n",
             r.stature_mm / 1000.0, initialize::kMinPlausibleStatureMm / 1000.0,
             initialize::kMaxPlausibleStatureMm / 1000.0);
+      if (r.shape_at_bound)
+        std::printf(
+            "warning: the fitted shape ends on the edge of the shape space (%.0f standard "
+            "deviations; stature %.2f m): no body of the anthropometric survey explains these "
+            "silhouettes, likely calibration scale error (umbra calibrate check measures it)\n",
+            initialize::kShapeBoundSd, r.stature_mm / 1000.0);
       if (args->dry_run) {
         std::printf("dry run: capture.toml unchanged\n");
       } else {

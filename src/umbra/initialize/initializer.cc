@@ -698,8 +698,8 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
         x << z, Eigen::VectorXd::Zero(n);
         step << Eigen::VectorXd::Constant(sm.m, round == 0 ? 0.5 : 0.25),
             Eigen::VectorXd::Constant(n, 20.0);
-        lo << Eigen::VectorXd::Constant(sm.m, -3.0), Eigen::VectorXd::Constant(n, -150.0);
-        hi << Eigen::VectorXd::Constant(sm.m, 3.0), Eigen::VectorXd::Constant(n, 150.0);
+        lo << Eigen::VectorXd::Constant(sm.m, -kShapeBoundSd), Eigen::VectorXd::Constant(n, -150.0);
+        hi << Eigen::VectorXd::Constant(sm.m, kShapeBoundSd), Eigen::VectorXd::Constant(n, 150.0);
         auto objective = [&](const Eigen::VectorXd& v) {
           std::vector<Eigen::VectorXd> moved = p;
           for (int f = 0; f < n; ++f) moved[f][Param("BEC.z")] += v[sm.m + f];
@@ -772,8 +772,10 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
   result.pose = pose;
   result.shape = shape;
   result.stature_mm = Stature(shape);
-  result.scale_warning =
-      result.stature_mm < kMinPlausibleStatureMm || result.stature_mm > kMaxPlausibleStatureMm;
+  result.shape_at_bound = !options.shape && result.coefficients.size() > 0 &&
+                          result.coefficients.cwiseAbs().maxCoeff() >= kShapeBoundSd - 1e-9;
+  result.scale_warning = result.stature_mm < kMinPlausibleStatureMm ||
+                         result.stature_mm > kMaxPlausibleStatureMm || result.shape_at_bound;
   result.heading_deg = math::RadToDeg(WrapAngle(pose[Param("BEC.rt")]));
   result.cameras = FitPerCamera(silhouette, frames[0].masks, pose);
   double iou = 0;

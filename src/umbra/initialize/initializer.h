@@ -38,6 +38,10 @@ namespace umbra::initialize {
 // scales every length the hull and the fit measure.
 inline constexpr double kMinPlausibleStatureMm = 1400.0;
 inline constexpr double kMaxPlausibleStatureMm = 2100.0;
+// The shape coefficients are fitted within this many standard deviations; a fit that ends on
+// the bound explains the silhouettes with a body beyond the shape space's people (ANSUR II),
+// what a calibration whose scale is off gives even when the stature stays plausible.
+inline constexpr double kShapeBoundSd = 3.0;
 
 struct InitOptions {
   std::vector<std::string> cameras;  // subset of the capture's cameras; empty = all
@@ -76,7 +80,8 @@ struct InitResult {
   std::string sex;                 // "male" / "female"; "given" for a given shape
   Eigen::VectorXd coefficients;    // the fitted PCA coefficients of that sex (empty when given)
   double stature_mm = 0;           // body::NullPoseStature of the shape
-  bool scale_warning = false;      // stature outside kMin/MaxPlausibleStatureMm
+  bool scale_warning = false;      // stature outside kMin/MaxPlausibleStatureMm, or shape_at_bound
+  bool shape_at_bound = false;     // a fitted coefficient at +-kShapeBoundSd
   std::string key_pose;            // the key pose the best candidate started from ("given")
   double heading_deg = 0;          // BEC.rt of the result
   Footprint footprint;             // of the first frame
