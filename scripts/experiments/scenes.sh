@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Thesis chapter 5 on realistic studio recordings of the CMU walk 07_03 (humaneva4 rig, 4
+# Thesis chapter 5 on realistic studio recordings of the CMU walk 07_03 (thesis-low3 rig, 3
 # cameras, colour video segmented by umbra): the same clip plain, with a table hiding the legs,
 # with a carried box, with an opening door (tracked with --layers), and with two people
 # crossing (tracked together). True initial pose and shape; umbra's own segmentation.
@@ -28,7 +28,7 @@ for scene in plain table box door; do
   [ "$scene" = table ] && opts=(--occluder table)
   [ "$scene" = box ] && opts=(--dynamic box)
   [ "$scene" = door ] && opts=(--dynamic door)
-  "$umbra" simulate --motion "$clip" --rig humaneva4 --realism realistic --seed 1 \
+  "$umbra" simulate --motion "$clip" --rig thesis-low3 --realism realistic --seed 1 \
     --frames "$frames" --out "$cap" "${opts[@]}" -q
   layers=()
   [ "$scene" != plain ] && layers=(--layers)
@@ -38,7 +38,7 @@ done
 for people in 2 3; do
   cap="$out/cap_people$people" run="$out/run_people$people"
   rm -rf "$cap" "$run"
-  "$umbra" simulate --motion "$clip" --rig humaneva4 --realism realistic --seed 1 \
+  "$umbra" simulate --motion "$clip" --rig thesis-low3 --realism realistic --seed 1 \
     --frames "$frames" --people "$people" --out "$cap" -q
   "$umbra" track "$cap" --out "$run" --seed 1 -q
   for sub in "$run"/*/; do

@@ -7,7 +7,7 @@ set -euo pipefail
 umbra=$1 data=$2 out=$3 frames=${4:-80}
 mkdir -p "$out"
 csv="$out/track-from-init.csv"
-echo "clip,rig,mean_mm,max_mm,frames_above_80mm,init_mean_mm,stature_error,s_per_frame" >"$csv"
+echo "clip,rig,mean_mm,worst_frame_mean_mm,frames_mean_above_80mm,init_mean_mm,stature_error,s_per_frame" >"$csv"
 for clip in 07_03 10_02; do
   for rig in thesis-low3 humaneva4; do
     cap="$out/cap_${clip}_$rig" run="$out/run_${clip}_$rig"
@@ -23,13 +23,14 @@ for clip in 07_03 10_02; do
 import csv, json, sys
 sim = json.loads(sys.argv[1]); init = json.load(open(sys.argv[2])); ev = json.load(open(sys.argv[3]))
 stats = list(csv.DictReader(open(sys.argv[4])))
-# Frames whose worst joint is more than 80 mm off, from the per-frame errors of umbra eval.
+# Frames whose mean joint error exceeds 80 mm, from the per-frame errors of umbra eval.
 rows = list(csv.DictReader(open(ev["csv"])))
-above = sum(1 for r in rows if float(r["max_mm"]) > 80)
+means = [float(r["mean_mm"]) for r in rows]
+above = sum(1 for m in means if m > 80)
 first = float(rows[0]["mean_mm"])
 st = (init["stature_mm"] - sim["stature_mm"]) / sim["stature_mm"]
 spf = sum(float(r["seconds"]) for r in stats) / len(stats)
-print(f"{sys.argv[7]},{sys.argv[8]},{ev['mean_mm']:.1f},{ev['max_mm']:.1f},{above},{first:.1f},{st:+.4f},{spf:.2f}")
+print(f"{sys.argv[7]},{sys.argv[8]},{ev['mean_mm']:.1f},{max(means):.1f},{above},{first:.1f},{st:+.4f},{spf:.2f}")
 PY
     tail -1 "$csv"
   done

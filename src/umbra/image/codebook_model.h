@@ -35,7 +35,7 @@
 // the drift divided out, beta can be tight (1.05 rather than Kim's 1.1..1.5): a white door in
 // front of a grey wall is then not taken for a highlight of the wall.
 //
-// Two additions to the paper, both on by default and both measured in docs/segmentation.md:
+// Two additions to the paper, both on by default (docs/segmentation.md):
 //  * scale_darker: for samples darker than the codeword's mean |v|, the colour bound shrinks
 //    with the brightness, colordist <= eps |x| / |v|. A cast shadow keeps the chromaticity of
 //    what it falls on exactly (colordist is then noise only), whereas a dark object of a nearby
