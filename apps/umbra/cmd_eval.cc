@@ -13,8 +13,8 @@
 #include "umbra/eval/held_out.h"
 #include "umbra/eval/joint_error.h"
 #include "umbra/eval/silhouette_fit.h"
-#include "umbra/util/error.h"
 #include "umbra/image/segmenter.h"
+#include "umbra/util/error.h"
 
 namespace umbra::cli {
 namespace {

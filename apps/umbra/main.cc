@@ -25,10 +25,8 @@ int main(int argc, char** argv) {
       umbra::cli::AddSimulateCommand(app, global),   umbra::cli::AddTrackCommand(app, global),
       umbra::cli::AddExperimentCommand(app, global), umbra::cli::AddOverlayCommand(app, global),
       umbra::cli::AddCaptureCommands(app, global),   umbra::cli::AddCalibrateCommands(app, global),
-      umbra::cli::AddSegmentCommand(app, global),
-      umbra::cli::AddInitCommand(app, global),
-      umbra::cli::AddGraphCommands(app, global),
-      umbra::cli::AddLabelCommands(app, global),
+      umbra::cli::AddSegmentCommand(app, global),    umbra::cli::AddInitCommand(app, global),
+      umbra::cli::AddGraphCommands(app, global),     umbra::cli::AddLabelCommands(app, global),
       umbra::cli::AddSequenceCommand(app, global),
   };
 
