@@ -4,6 +4,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -29,6 +30,49 @@ inline CLI::Validator NonNegative() {
         return {};
       },
       "NUMBER >= 0");
+}
+
+// A finite number in [lo, hi]; refuses NaN, inf and text that is no number, and names the range
+// (an unbounded size or rate would otherwise reach an allocation).
+inline CLI::Validator InRange(double lo, double hi) {
+  auto text = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.15g", v);
+    return std::string(buf);
+  };
+  const std::string range = text(lo) + " to " + text(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& value) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(value, v) || !std::isfinite(v) || v < lo || v > hi)
+          return "expected a number from " + range + ", got '" + value + "'";
+        return {};
+      },
+      "NUMBER in [" + range + "]");
+}
+
+// A whole number (decimal digits, optional sign) in [lo, hi]: "1.5", "1e3", "-1" for an
+// unsigned seed and 4294967297 for a 32-bit count are refused instead of converted.
+inline CLI::Validator IntInRange(long long lo, long long hi) {
+  const std::string range = std::to_string(lo) + " to " + std::to_string(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& value) -> std::string {
+        const std::string expected =
+            "expected a whole number from " + range + ", got '" + value + "'";
+        std::size_t i = (!value.empty() && (value[0] == '-' || value[0] == '+')) ? 1 : 0;
+        if (i == value.size() || value.size() > 20) return expected;
+        for (std::size_t k = i; k < value.size(); ++k)
+          if (value[k] < '0' || value[k] > '9') return expected;
+        long long v = 0;
+        try {
+          v = std::stoll(value);
+        } catch (const std::exception&) {
+          return expected;
+        }
+        if (v < lo || v > hi) return expected;
+        return {};
+      },
+      "INT in [" + range + "]");
 }
 
 // Each returns the subcommand's runner; `global` outlives the run.

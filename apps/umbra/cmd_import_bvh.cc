@@ -4,6 +4,7 @@
 #include "cli.h"
 #include "umbra/io/retarget.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -31,7 +32,7 @@ Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--fps", args->fps, "Output frame rate (0 keeps the file's)")
       ->capture_default_str()
-      ->check(NonNegative());
+      ->check(InRange(0, 1000));
   cmd->add_option("--out", args->out, "Output motion file (JSON)")->required();
   cmd->add_option("--joints", args->joints,
                   "Joints CSV of the fitted motion (default: <out without .json>.joints.csv)");
@@ -39,14 +40,32 @@ Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global) {
                   "Also write the BVH joints used as targets (umbra frame, mm) as CSV");
   cmd->add_option("--unit-mm", args->unit_mm,
                   "Millimetres per BVH unit (default: fitted to the mean male size)")
-      ->check(NonNegative());
-  cmd->add_option("--start", args->start, "First frame (after resampling)")->check(NonNegative());
-  cmd->add_option("--frames", args->frames, "Number of frames (default: all)");
+      ->check(InRange(0, 1e6));
+  cmd->add_option("--start", args->start, "First frame (after resampling)")
+      ->check(IntInRange(0, 100000000));
+  cmd->add_option("--frames", args->frames, "Number of frames (default: all)")
+      ->check(IntInRange(1, 100000000));
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
+    std::string joints = args->joints;
+    if (joints.empty()) {
+      joints = args->out;
+      if (joints.size() > 5 && joints.substr(joints.size() - 5) == ".json")
+        joints.resize(joints.size() - 5);
+      joints += ".joints.csv";
+    }
+    // No output may overwrite the BVH or another output of this run.
+    CheckOutputNotInput("--out", args->out, "FILE", args->file);
+    CheckOutputNotInput(args->joints.empty() ? "the joints CSV" : "--joints", joints, "FILE",
+                        args->file);
+    CheckOutputNotInput(args->joints.empty() ? "the joints CSV" : "--joints", joints, "--out",
+                        args->out);
+    CheckOutputNotInput("--targets", args->targets, "FILE", args->file);
+    CheckOutputNotInput("--targets", args->targets, "--out", args->out);
+    CheckOutputNotInput("--targets", args->targets, "--joints", joints);
     const io::BvhMotion bvh = io::ReadBvh(args->file);
     io::RetargetOptions options;
     options.set = &body::ParameterSet::Get(args->set);
@@ -65,13 +84,6 @@ Runner AddImportBvhCommand(CLI::App& app, GlobalOptions& global) {
     if (progress) progress->Finish();
 
     io::WriteMotion(args->out, r.motion);
-    std::string joints = args->joints;
-    if (joints.empty()) {
-      joints = args->out;
-      if (joints.size() > 5 && joints.substr(joints.size() - 5) == ".json")
-        joints.resize(joints.size() - 5);
-      joints += ".joints.csv";
-    }
     io::WriteJointTrack(joints, io::ComputeJointTrack(r.motion));
     if (!args->targets.empty()) io::WriteJointTrack(args->targets, r.targets);
 

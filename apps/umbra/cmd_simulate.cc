@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <memory>
 
 #include "cli.h"
@@ -63,10 +64,16 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
                   "Rig preset (" + Join(sim::RigPresetNames()) + ") or a calibration file/folder")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "Output capture folder")->required();
-  cmd->add_option("--frames", o.frames, "Number of frames (default: all; builtin: one cycle)");
-  cmd->add_option("--start", o.start, "First frame of the resampled motion")->check(NonNegative());
-  cmd->add_option("--fps", o.fps, "Frame rate (BVH files are resampled)")->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("--frames", o.frames, "Number of frames (default: all; builtin: one cycle)")
+      ->check(IntInRange(1, 1000000));
+  cmd->add_option("--start", o.start, "First frame of the resampled motion")
+      ->check(IntInRange(0, 100000000));
+  cmd->add_option("--fps", o.fps, "Frame rate (BVH files are resampled)")
+      ->capture_default_str()
+      ->check(InRange(0.1, 1000));
+  cmd->add_option("--seed", o.seed, "Seed of every random choice")
+      ->capture_default_str()
+      ->check(IntInRange(0, std::numeric_limits<long long>::max()));
   cmd->add_option("--subject", o.subject,
                   "Shape: mean-male, mean-female, ansur:<subjectid>, random, random-male, "
                   "random-female, motion (default: mean-male for clean, random for realistic)");
@@ -86,7 +93,8 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--background-frames", o.background_frames,
                   "Frames of the empty-scene clip per camera")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(0, 10000));
   cmd->add_option("--start-shape", o.start_shape,
                   "Shape the tracker starts from: true (the subject's) or mean")
       ->capture_default_str();

@@ -2,7 +2,9 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
+#include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "cli.h"
 #include "umbra/estimate/strategy.h"
@@ -10,6 +12,7 @@
 #include "umbra/io/capture.h"
 #include "umbra/track/tracker.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -35,19 +38,23 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Strategy file (TOML: schedules and partitions), same as --strategy FILE");
   cmd->add_option("--set", args->options.set, "Parameter set: full, tracking, upright")
       ->capture_default_str();
-  cmd->add_option("--start", args->options.start, "First frame number (default: the capture's)");
-  cmd->add_option("--frames", args->options.frames, "Number of frames (default: all)");
+  cmd->add_option("--start", args->options.start, "First frame number (default: the capture's)")
+      ->check(IntInRange(0, 100000000));
+  cmd->add_option("--frames", args->options.frames, "Number of frames (default: all)")
+      ->check(IntInRange(1, 100000000));
   cmd->add_option("--cameras", args->options.cameras,
                   "Cameras to use (e.g. to hold one out), by name")
       ->delimiter(',');
   cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
-      ->check(NonNegative());
-  cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
+      ->check(IntInRange(0, 1024));
+  cmd->add_option("--seed", args->options.seed, "Random seed")
+      ->capture_default_str()
+      ->check(IntInRange(0, std::numeric_limits<long long>::max()));
   cmd->add_option(
          "--budget", args->options.budget,
          "Particle evaluations per frame (scales the strategy's particle counts; a retried "
          "frame costs about twice that)")
-      ->check(NonNegative());
+      ->check(IntInRange(0, 1000000));
   cmd->add_flag("--thesis-only", args->options.thesis_only,
                 "Run the thesis's sampler alone, without the strategy's additions to it: the "
                 "velocity prediction ([prediction]), the mixture motion model ([mixture]), the "
@@ -106,6 +113,12 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                        "--refine and --no-refine are gone: the additions to the thesis are on by "
                        "default, and --thesis-only switches them off");
     image::CheckSegmentationMethod(args->options.segmentation, "--segmentation");
+    // A capture folder is never written into (its groundtruth/ would be overwritten).
+    {
+      std::filesystem::path folder = args->capture;
+      if (std::filesystem::is_regular_file(folder)) folder = folder.parent_path();
+      CheckOutputNotInput("--out", args->out, "CAPTURE", folder.empty() ? "." : folder);
+    }
     const io::Capture capture = io::ReadCapture(args->capture);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =

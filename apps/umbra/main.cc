@@ -33,7 +33,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other parse error is the user's: exit 2 (README), not
+    // CLI11's own codes 104-109.
+    return app.exit(e) == 0 ? 0 : 2;
   }
   spdlog::set_level(global.quiet ? spdlog::level::warn : spdlog::level::info);
   spdlog::set_pattern("%^%l%$: %v");

@@ -51,6 +51,10 @@ std::string Quote(std::string_view token) {
 // For a value expected on the same line: an empty token means the line ended.
 std::string Found(std::string_view token) { return token.empty() ? "nothing" : Quote(token); }
 
+// Largest magnitude of an OFFSET or channel value: 10 km in millimetres, or ~28,000 turns.
+// Beyond it the forward kinematics lose all precision or overflow to inf/NaN.
+constexpr double kMaxBvhValue = 1e7;
+
 // Parses a whole token as a finite double; false if it is not one.
 bool ParseDouble(std::string_view token, double* out) {
   const char* first = token.data();
@@ -146,6 +150,8 @@ class Lexer {
     if (!ParseDouble(token, &value)) {
       Fail(token_line_, "expected a number (" + what + "), found " + Quote(token));
     }
+    if (std::abs(value) > kMaxBvhValue)
+      Fail(token_line_, "expected " + what + " within +-1e7, found " + Quote(token));
     return value;
   }
 
@@ -392,6 +398,10 @@ class Parser {
         if (count < cols && !ParseDouble(value, &v)) {
           lex_.Fail(line, "expected a number for " + DescribeColumn(count) + " in frame " +
                               std::to_string(f + 1) + ", found " + Quote(value));
+        }
+        if (count < cols && std::abs(v) > kMaxBvhValue) {
+          lex_.Fail(line, "expected " + DescribeColumn(count) + " in frame " +
+                              std::to_string(f + 1) + " within +-1e7, found " + Quote(value));
         }
         if (count < cols) values.push_back(v);
         ++count;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 
 #include "umbra/body/kinematics.h"
 #include "umbra/math/rotation.h"
@@ -268,6 +269,39 @@ RetargetResult Retarget(const BvhMotion& source_motion, const std::string& sourc
     return idx;
   };
 
+  // Every bone the lengths are measured from must have a finite, non-zero length in the file:
+  // a zero one would scale l_i to 0 (and the unit fit to a division by zero), a huge one
+  // overflows. Relative to the longest, so the file's unit does not matter.
+  {
+    auto bvh_names = [&](const std::vector<const char*>& umbra_names) {
+      std::string text;
+      for (const char* n : umbra_names)
+        for (const auto& c : pairs)
+          if (c.umbra_point == FindJointPoint(n))
+            text += (text.empty() ? "" : "/") + bvh.joints[c.bvh_joint].name;
+      return text;
+    };
+    double longest = 0;
+    std::vector<double> distances;
+    for (const LengthGroup& g : LengthGroups()) {
+      bool ok = true;
+      const auto from = indices(g.from, ok), to = indices(g.to, ok);
+      distances.push_back(ok ? MeanDistance(raw, from, to) : -1);
+      if (ok && !std::isfinite(distances.back()))
+        throw InputError(source, "joint " + bvh_names(g.to),
+                         "the bone from " + bvh_names(g.from) +
+                             " is too long to compute (OFFSET or channel values out of range)");
+      longest = std::max(longest, distances.back());
+    }
+    for (size_t i = 0; i < distances.size(); ++i) {
+      const LengthGroup& g = LengthGroups()[i];
+      if (distances[i] >= 0 && !(distances[i] > 1e-6 * longest))
+        throw InputError(source, "joint " + bvh_names(g.to),
+                         "the bone from " + bvh_names(g.from) +
+                             " has length 0; expected non-zero OFFSETs along the skeleton");
+    }
+  }
+
   // Lengths, once (3.1.2): scale l_i by recorded / model bone length, a few rounds because
   // groups such as the trunk depend on several lengths.
   body::Shape shape = body::Shape::MeanMale();
@@ -287,8 +321,21 @@ RetargetResult Retarget(const BvhMotion& source_motion, const std::string& sourc
       model_sum += MeanDistance(null_frames, from, to);
       file_sum += MeanDistance(raw, from, to);
     }
-    UMBRA_CHECK(file_sum > 0, "limb lengths are zero");
+    if (!(file_sum > 0))
+      throw InputError(source, "HIERARCHY", "the limbs have length 0; cannot fit the unit");
     unit = model_sum / file_sum;
+  }
+  // A unit that makes the skeleton absurd (1e300 mm per unit, or 1e-300) would give NaN poses.
+  {
+    double longest = 0;
+    for (const auto& frame : raw)
+      for (const auto& p : frame) longest = std::max(longest, p.norm());
+    char reach[32];
+    std::snprintf(reach, sizeof reach, "%g", longest * unit);
+    if (!std::isfinite(longest * unit) || longest * unit > 1e9 || longest * unit < 1)
+      throw InputError(options.unit_mm > 0 ? "--unit-mm" : source, "",
+                       "the skeleton would reach " + std::string(reach) +
+                           " mm from the origin; expected 1 to 1e9 mm (check the unit)");
   }
   result.unit_mm = unit;
   for (auto& frame : raw)
