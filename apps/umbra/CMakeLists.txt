@@ -15,7 +15,7 @@ if(UMBRA_BUILD_TESTS)
   endforeach()
   add_test(NAME UmbraCliBadArg.TrackThreads COMMAND umbra track x --out unused --threads -2)
   set_tests_properties(UmbraCliBadArg.TrackThreads PROPERTIES
-    PASS_REGULAR_EXPRESSION "--threads: expected a finite number >= 0, got '-2'")
+    PASS_REGULAR_EXPRESSION "--threads: expected a whole number from 0 to 1024, got '-2'")
   # umbra eval: the joint errors need --truth and --estimate, the held-out check --motion,
   # --camera and --capture.
   add_test(NAME UmbraCliBadArg.EvalWithoutTruth COMMAND umbra eval)
@@ -149,4 +149,9 @@ if(UMBRA_BUILD_TESTS)
   add_test(NAME UmbraCliBadArg.ExperimentThesisNeedsOut COMMAND umbra experiment --frames 3)
   set_tests_properties(UmbraCliBadArg.ExperimentThesisNeedsOut PROPERTIES
     PASS_REGULAR_EXPRESSION "--out: expected an output folder")
+endif()
+
+# The bad-input suite of the whole command line (badarg/cases.txt).
+if(UMBRA_BUILD_TESTS)
+  add_subdirectory(badarg)
 endif()

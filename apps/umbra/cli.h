@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -73,6 +74,13 @@ inline CLI::Validator IntInRange(long long lo, long long hi) {
         return {};
       },
       "INT in [" + range + "]");
+}
+
+// The folder of a capture given as its folder or its capture.toml (for the output checks).
+inline std::filesystem::path CaptureFolder(const std::string& capture) {
+  std::filesystem::path folder = capture;
+  if (std::filesystem::is_regular_file(folder)) folder = folder.parent_path();
+  return folder.empty() ? std::filesystem::path(".") : folder;
 }
 
 // Each returns the subcommand's runner; `global` outlives the run.

@@ -12,6 +12,7 @@
 #include "umbra/camera/calibration_io.h"
 #include "umbra/io/capture_builder.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -162,6 +163,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
       for (const auto& name : names) {
         const std::string video = ForCamera(in->video, name, names, "--video");
         const std::string out = ForCamera(in->out, name, names, "--out");
+        CheckOutputNotInput("--out", out, "--video", video);
         int step = in->step;
         if (step <= 0) step = std::max(1, (io::ProbeSource(video, "--video").frames + 199) / 200);
         std::unique_ptr<ProgressBar> bar;
@@ -254,6 +256,13 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
       nlohmann::json j;
       for (std::size_t i = 0; i < names.size(); ++i) {
         const std::string out = ForCamera(ex->out, names[i], names, "--out");
+        CheckOutputNotInput("--out", out, "--video",
+                            ForCamera(ex->video, names[i], names, "--video"));
+        CheckOutputNotInput("--out", out, "--intrinsics",
+                            ForCamera(ex->intrinsics, names[i], names, "--intrinsics"));
+        if (!ex->reference.empty())
+          CheckOutputNotInput("--out", out, "--reference",
+                              ForCamera(ex->reference, names[i], names, "--reference"));
         const camera::FloorBoardCamera fb =
             camera::CameraOnFloorBoard(intrinsics[i], corners[i], spec);
         const camera::Camera named(OutName(names[i], out), fb.camera.width(), fb.camera.height(),
@@ -295,6 +304,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
       const auto names = CameraNames(ck->video, ck->cameras);
       nlohmann::json j;
       bool ok = true;
+      bool input_error = false;  // a file could not be read: exit 2, not the check's 1
       std::vector<std::string> problems;
       if (!global.json && !global.quiet)
         std::printf("board %s, tolerance %.1f %%\n  %-7s %-22s %-10s %-10s %-12s %-10s %s\n",
@@ -345,6 +355,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
             cj["note"] = "the camera is below z = 0: this world's z points down";
         } catch (const InputError& e) {
           ok = false;
+          input_error = true;
           problems.push_back(Label(name) + ": " + e.what());
           cj.update({{"ok", false}, {"error", e.what()}});
           if (!global.json && !global.quiet)
@@ -364,6 +375,12 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
       } else if (!global.quiet) {
         std::printf("ok: the calibration measures the board's squares within %.1f %%\n",
                     100 * ck->tolerance);
+      }
+      if (input_error) {
+        std::string all;
+        for (const auto& p : problems) all += (all.empty() ? "" : "; ") + p;
+        if (global.json || global.quiet) std::fprintf(stderr, "umbra: error: %s\n", all.c_str());
+        return 2;
       }
       return ok ? 0 : 1;
     }

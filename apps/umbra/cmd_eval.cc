@@ -15,6 +15,7 @@
 #include "umbra/eval/silhouette_fit.h"
 #include "umbra/image/segmenter.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 namespace {
@@ -32,6 +33,9 @@ int RunHeldOut(const Args& a, const GlobalOptions& global) {
     throw InputError(a.truth.empty() ? "--estimate" : "--truth", "",
                      "not used by the held-out camera check (--camera); run the joint errors "
                      "separately");
+  fs::path out = a.out.empty() ? fs::path(a.motion).parent_path() : fs::path(a.out);
+  if (out.empty()) out = ".";
+  CheckOutputNotInput("--out", out, "--capture", CaptureFolder(a.capture));
   const io::Capture capture = io::ReadCapture(a.capture);
   io::ValidateOptions validate;
   validate.cameras = {a.camera};
@@ -44,8 +48,6 @@ int RunHeldOut(const Args& a, const GlobalOptions& global) {
   options.tracking_cameras = eval::TrackingCameras(a.motion);
   const eval::HeldOutResult r =
       eval::HeldOutIoU(capture, io::ReadMotion(a.motion), options, a.motion);
-  fs::path out = a.out.empty() ? fs::path(a.motion).parent_path() : fs::path(a.out);
-  if (out.empty()) out = ".";
   fs::create_directories(out);
   const fs::path csv = out / ("iou_" + a.camera + ".csv");
   const fs::path plot = out / ("iou_" + a.camera + ".png");
@@ -135,6 +137,16 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
                        "required (or --capture, --motion and --camera for the "
                        "held-out camera check)");
     if (args->estimate.empty()) throw InputError("--estimate", "", "required with --truth");
+    std::filesystem::path out = args->out.empty()
+                                    ? std::filesystem::path(args->estimate).parent_path()
+                                    : std::filesystem::path(args->out);
+    if (out.empty()) out = ".";
+    for (const char* file : {"errors.csv", "errors.png"}) {
+      CheckOutputNotInput("--out", out / file, "--truth", args->truth);
+      CheckOutputNotInput("--out", out / file, "--estimate", args->estimate);
+    }
+    if (!args->capture.empty())
+      CheckOutputNotInput("--out", out, "--capture", CaptureFolder(args->capture));
     const auto truth = io::ReadJointTrack(args->truth);
     const auto estimate = io::ReadJointTrack(args->estimate);
     const auto joints = args->joints.empty() ? eval::EvaluationJoints() : args->joints;
@@ -150,10 +162,6 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
       eval::AttachSilhouetteFit(fits, s);
       fit = eval::SummarizeFit(s, kFailureMm);
     }
-    std::filesystem::path out = args->out.empty()
-                                    ? std::filesystem::path(args->estimate).parent_path()
-                                    : std::filesystem::path(args->out);
-    if (out.empty()) out = ".";
     std::filesystem::create_directories(out);
     eval::WriteErrorCsv(out / "errors.csv", s);
     eval::WriteErrorPlot(out / "errors.png", s,

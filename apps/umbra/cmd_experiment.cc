@@ -1,6 +1,7 @@
 // umbra experiment [thesis] --out DIR [--clips A.bvh,B.bvh] [--experiments cameras,upper,...]
 // umbra experiment activities ... | motion-model ...   (cmd_experiment_learn.cc)
 #include <iostream>
+#include <limits>
 
 #include "cli.h"
 #include "umbra/experiment/experiment.h"
@@ -27,12 +28,19 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--experiments", o->experiments, "Any of cameras, upper, full, adaptive")
       ->delimiter(',')
       ->capture_default_str();
-  cmd->add_option("--frames", o->frames, "Frames per recording")->capture_default_str();
+  cmd->add_option("--frames", o->frames, "Frames per recording")
+      ->capture_default_str()
+      ->check(IntInRange(1, 1000000));
   cmd->add_option("--budget", o->budget, "Particle evaluations per frame for every run")
-      ->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-  cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)");
+      ->capture_default_str()
+      ->check(IntInRange(1, 1000000));
+  cmd->add_option("--seed", o->seed, "Random seed")
+      ->capture_default_str()
+      ->check(IntInRange(0, std::numeric_limits<long long>::max()));
+  cmd->add_option("--threads", o->threads, "Worker threads (default: all cores)")
+      ->check(IntInRange(0, 1024));
   cmd->add_flag("--quiet,-q", global.quiet, "No progress output");
+  cmd->add_flag("--json", global.json, "Print a JSON summary (the output files)");
   CLI::App* thesis = cmd->add_subcommand(
       "thesis", "The chapter-4 simulation experiments (the default; takes the options above)");
   thesis->fallthrough();  // its options are the parent's
@@ -44,10 +52,17 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
     if (out->empty()) throw InputError("--out", "", "expected an output folder");
     o->out = *out;
     o->progress = [&](const std::string& run, int done, int total) {
-      if (!global.quiet)
+      if (!global.quiet && !global.json)
         std::fprintf(stderr, "[%d/%d] %s\n", done + (run != "done"), total, run.c_str());
     };
     const auto results = experiment::RunExperiments(*o);
+    if (global.json) {
+      PrintJson({{"out", *out},
+                 {"results_md", *out + "/results.md"},
+                 {"results_csv", *out + "/results.csv"},
+                 {"plots", *out + "/plots"}});
+      return 0;
+    }
     if (!global.quiet) std::cout << experiment::ResultsTable(results);
     if (!global.quiet) std::cout << "wrote " << *out << "/results.md, results.csv and plots/\n";
     return 0;

@@ -2,6 +2,7 @@
 // umbra experiment motion-model --clips A.bvh,B.bvh --repeat N --out OUT [--json]
 // The chapter-6 experiments (docs/activities.md, docs/motion-graph.md).
 #include <iostream>
+#include <limits>
 
 #include "cli.h"
 #include "umbra/experiment/activities.h"
@@ -27,7 +28,7 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
                          "Folder keeping retargeted clips between runs (default: OUT/motions)");
   activities->add_option("--fps", a->fps, "Frame rate the clips are retargeted at")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(InRange(1, 1000));
   activities->add_option("--radius", a->radius_factor, "Match radius in eps_sn (thesis: 3)")
       ->capture_default_str()
       ->check(NonNegative());
@@ -35,7 +36,7 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
       ->capture_default_str()
       ->check(NonNegative());
   activities->add_option("--threads", a->threads, "Clips retargeted in parallel")
-      ->check(NonNegative());
+      ->check(IntInRange(0, 1024));
   activities->add_flag("--json", global.json, "Print a JSON summary");
   activities->add_flag("--quiet,-q", global.quiet, "No progress output");
 
@@ -54,12 +55,14 @@ Runner AddLearnExperiments(CLI::App* experiment, GlobalOptions& global) {
       ->check(CLI::Range(1, 1000));
   motion->add_option("--blend", m->blend_seconds, "Transition time between clips, s")
       ->capture_default_str()
-      ->check(NonNegative());
+      ->check(InRange(0, 60));
   motion->add_option("--rig", m->rig, "Rig preset")->capture_default_str();
   motion->add_option("--strategy", m->strategy, "Strategy (thesis settings, no additions)")
       ->capture_default_str();
-  motion->add_option("--seed", m->seed, "Random seed")->capture_default_str();
-  motion->add_option("--threads", m->threads, "Worker threads")->check(NonNegative());
+  motion->add_option("--seed", m->seed, "Random seed")
+      ->capture_default_str()
+      ->check(IntInRange(0, std::numeric_limits<long long>::max()));
+  motion->add_option("--threads", m->threads, "Worker threads")->check(IntInRange(0, 1024));
   motion->add_option("--cache", m->cache, "Folder keeping retargeted clips");
   motion->add_flag("--thesis-only", m->thesis_only,
                    "Both runs without umbra's additions to BIHS (polish, restarts, retries)");

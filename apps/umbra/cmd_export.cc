@@ -8,6 +8,7 @@
 #include "umbra/io/retarget.h"
 #include "umbra/io/trc.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 namespace {
@@ -59,12 +60,16 @@ Runner AddExportCommands(CLI::App& app, GlobalOptions& global) {
       "export-bvh", "Write an umbra motion file as BVH (umbra's skeleton, y up, millimetres)");
   bvh->add_option("MOTION", bvh_args->motion, "umbra motion file")->required();
   bvh->add_option("--out", bvh_args->out, "BVH file to write")->required();
+  bvh->add_flag("--json", global.json, "Print a JSON summary");
+  bvh->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
 
   auto joints_args = std::make_shared<Args>();
   CLI::App* joints = app.add_subcommand(
       "joints", "Write the joint positions of a motion file as CSV (mm, world frame)");
   joints->add_option("MOTION", joints_args->motion, "umbra motion file")->required();
   joints->add_option("--out", joints_args->out, "CSV file to write")->required();
+  joints->add_flag("--json", global.json, "Print a JSON summary");
+  joints->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
 
   auto smooth_args = std::make_shared<Args>();
   CLI::App* smooth = app.add_subcommand(
@@ -72,13 +77,31 @@ Runner AddExportCommands(CLI::App& app, GlobalOptions& global) {
   smooth->add_option("MOTION", smooth_args->motion, "umbra motion file")->required();
   smooth->add_option("--out", smooth_args->out, "Smoothed motion file to write")->required();
   smooth->add_option("--window", smooth_args->window, "Window in frames (odd)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(1, 10001));
   smooth->add_option("--sigma", smooth_args->sigma, "Gaussian sigma in frames")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(InRange(0, 10000));
+  smooth->add_flag("--json", global.json, "Print a JSON summary");
+  smooth->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
+
+  // `--out` may name neither the input nor lie inside it (a folder given as MOTION).
+  auto done = [&global](const std::string& out, int frames) {
+    if (global.json) {
+      nlohmann::json j;
+      j["out"] = out;
+      j["frames"] = frames;
+      PrintJson(j);
+    } else if (!global.quiet) {
+      std::cout << "wrote " << out << "\n";
+    }
+    return 0;
+  };
 
   return [=, &global]() -> int {
     if (exp->parsed()) {
       const ExportArgs& a = *export_args;
+      CheckOutputNotInput("--out", a.out, "MOTION", a.input);
       const std::filesystem::path input(a.input);
       const std::string ext = input.extension().string();
       if (ext != ".json" && ext != ".csv" && ext != ".trc")
@@ -124,18 +147,19 @@ Runner AddExportCommands(CLI::App& app, GlobalOptions& global) {
       return 0;
     }
     if (bvh->parsed()) {
+      CheckOutputNotInput("--out", bvh_args->out, "MOTION", bvh_args->motion);
       const io::Motion m = io::ReadMotion(bvh_args->motion);
       io::WriteBvh(bvh_args->out, io::MotionToBvh(m));
-      if (!global.quiet) std::cout << "wrote " << bvh_args->out << "\n";
-      return 0;
+      return done(bvh_args->out, m.num_frames());
     }
     if (joints->parsed()) {
-      io::WriteJointTrack(joints_args->out,
-                          io::ComputeJointTrack(io::ReadMotion(joints_args->motion)));
-      if (!global.quiet) std::cout << "wrote " << joints_args->out << "\n";
-      return 0;
+      CheckOutputNotInput("--out", joints_args->out, "MOTION", joints_args->motion);
+      const io::Motion m = io::ReadMotion(joints_args->motion);
+      io::WriteJointTrack(joints_args->out, io::ComputeJointTrack(m));
+      return done(joints_args->out, m.num_frames());
     }
     if (smooth->parsed()) {
+      CheckOutputNotInput("--out", smooth_args->out, "MOTION", smooth_args->motion);
       io::Motion m = io::ReadMotion(smooth_args->motion);
       body::SmoothingOptions options;
       options.window = smooth_args->window;
@@ -143,8 +167,7 @@ Runner AddExportCommands(CLI::App& app, GlobalOptions& global) {
       const body::BodyModel model(m.shape);
       m.poses = body::SmoothPoseVectors(model, *m.set, m.poses, options);
       io::WriteMotion(smooth_args->out, m);
-      if (!global.quiet) std::cout << "wrote " << smooth_args->out << "\n";
-      return 0;
+      return done(smooth_args->out, m.num_frames());
     }
     return -1;
   };

@@ -10,6 +10,7 @@
 #include "umbra/learn/motion_graph.h"
 #include "umbra/learn/training.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 namespace {
@@ -40,12 +41,12 @@ void AddInputOptions(CLI::App* cmd, GraphArgs& a, bool settings) {
       ->delimiter(',');
   cmd->add_option("--fps", a.fps, "Frame rate BVH files are retargeted at")
       ->capture_default_str()
-      ->check(NonNegative());
+      ->check(InRange(0, 1000));
   cmd->add_option("--cache", a.cache,
                   "Folder keeping retargeted BVH files for later runs (retargeting takes ~0.1 s "
                   "a frame)");
   cmd->add_option("--threads", a.threads, "Clips retargeted in parallel (default: all cores)")
-      ->check(NonNegative());
+      ->check(IntInRange(0, 1024));
   if (!settings) return;
   cmd->add_option("--set", a.set, "Parameter set of the vertex poses")->capture_default_str();
   cmd->add_option("--snippet-length", a.snippet_length, "Poses per motion snippet (s)")
@@ -216,6 +217,10 @@ Runner AddGraphCommands(CLI::App& app, GlobalOptions& global) {
   return [=, &global]() -> int {
     if (build->parsed()) {
       if (build_args->inputs.empty()) throw InputError("INPUT", "", "expected training motion");
+      for (const std::string& input : build_args->inputs)
+        CheckOutputNotInput("--out", build_args->out, "INPUT", input);
+      for (const std::string& labels : build_args->labels)
+        CheckOutputNotInput("--out", build_args->out, "--labels", labels);
       learn::GraphSettings s;
       s.set = build_args->set;
       s.snippet_length = build_args->snippet_length;
@@ -229,6 +234,13 @@ Runner AddGraphCommands(CLI::App& app, GlobalOptions& global) {
     if (grow->parsed()) {
       if (grow_args->inputs.empty() && grow_args->other.empty())
         throw InputError("INPUT", "", "expected training motion or --graph");
+      const std::string out = grow_args->out.empty() ? grow_args->graph : grow_args->out;
+      for (const std::string& input : grow_args->inputs)
+        CheckOutputNotInput(grow_args->out.empty() ? "GRAPH" : "--out", out, "INPUT", input);
+      for (const std::string& labels : grow_args->labels)
+        CheckOutputNotInput(grow_args->out.empty() ? "GRAPH" : "--out", out, "--labels", labels);
+      CheckOutputNotInput(grow_args->out.empty() ? "GRAPH" : "--out", out, "--graph",
+                          grow_args->other);
       learn::MotionGraph g = learn::MotionGraph::Load(grow_args->graph);
       grow_args->set = g.settings().set;
       return Grow(g, *grow_args, grow_args->out.empty() ? grow_args->graph : grow_args->out,

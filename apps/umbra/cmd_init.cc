@@ -2,12 +2,14 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 
 #include "cli.h"
 #include "umbra/image/segmenter.h"
 #include "umbra/initialize/initializer.h"
 #include "umbra/io/capture.h"
 #include "umbra/io/motion_file.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 
@@ -26,11 +28,13 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--cameras", args->options.cameras, "Cameras to use (default: all), by name")
       ->delimiter(',');
   cmd->add_option("--start", args->options.frame,
-                  "Frame to initialise (default: the capture's first)");
+                  "Frame to initialise (default: the capture's first)")
+      ->check(IntInRange(0, 1000000000));
   cmd->add_option("--frames", args->options.shape_frames,
                   "Frames the shape is fitted over (the first and later ones "
                   "0.2 s apart)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(1, 1000));
   cmd->add_option("--sex", args->options.sex,
                   "auto (both shape spaces fitted, the better wins), male or female")
       ->capture_default_str();
@@ -44,9 +48,11 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--segmentation", args->options.segmentation,
                   "Background subtraction of a colour capture: codebook, median, mog2 or knn")
       ->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Random seed")->capture_default_str();
+  cmd->add_option("--seed", args->options.seed, "Random seed")
+      ->capture_default_str()
+      ->check(IntInRange(0, std::numeric_limits<long long>::max()));
   cmd->add_option("--threads", args->options.threads, "Worker threads (default: all cores)")
-      ->check(NonNegative());
+      ->check(IntInRange(0, 1024));
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No messages");
 
@@ -72,6 +78,8 @@ Runner AddInitCommand(CLI::App& app, GlobalOptions& global) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
             stage.c_str());
       };
+    // init writes the capture's own capture.toml and nothing else into it.
+    CheckOutputNotInput("--motion", args->motion, "CAPTURE", CaptureFolder(args->capture));
     const initialize::InitResult r = initialize::Initialize(capture, options);
     initialize::WriteReport w;
     if (!args->dry_run) w = initialize::WriteInitialization(capture, r, args->force);

@@ -10,6 +10,7 @@
 #include "umbra/learn/label_metrics.h"
 #include "umbra/learn/training.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 namespace {
@@ -45,7 +46,7 @@ Runner AddLabelCommands(CLI::App& app, GlobalOptions& global) {
                         "the file's frames)");
   recognize->add_option("--fps", r->fps, "Frame rate a BVH MOTION is retargeted at")
       ->capture_default_str()
-      ->check(NonNegative());
+      ->check(InRange(0, 1000));
   recognize
       ->add_option("--radius", r->radius_factor,
                    "Match radius in units of the graph's eps_sn (thesis: 3)")
@@ -74,6 +75,13 @@ Runner AddLabelCommands(CLI::App& app, GlobalOptions& global) {
 
   return [=, &global]() -> int {
     if (recognize->parsed()) {
+      for (const auto& [option, path] :
+           {std::pair<std::string, std::string>{"--out", r->out}, {"--raw", r->raw}}) {
+        CheckOutputNotInput(option, path, "MOTION", r->motion);
+        CheckOutputNotInput(option, path, "--graph", r->graph);
+        CheckOutputNotInput(option, path, "--truth", r->truth);
+      }
+      CheckOutputNotInput("--raw", r->raw, "--out", r->out);
       const learn::MotionGraph graph = learn::MotionGraph::Load(r->graph);
       if (!graph.has_labels()) throw InputError(r->graph, "", "the motion graph carries no labels");
       learn::TrainingOptions t;
@@ -122,6 +130,8 @@ Runner AddLabelCommands(CLI::App& app, GlobalOptions& global) {
       return 0;
     }
     if (eval->parsed()) {
+      CheckOutputNotInput("--image", e->image, "--truth", e->truth);
+      CheckOutputNotInput("--image", e->image, "--estimate", e->estimate);
       const learn::FrameLabels truth = learn::ReadAnyLabels(e->truth);
       const learn::FrameLabels estimate = learn::ReadAnyLabels(e->estimate);
       std::vector<std::string> tracks = truth.tracks;

@@ -10,6 +10,7 @@
 #include "umbra/body/pose.h"
 #include "umbra/body/shape_space.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 namespace {
@@ -37,6 +38,7 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
                    "table (thesis Table 3.3), male or female (ANSUR II means)")
       ->capture_default_str();
   info->add_flag("--json", global.json, "Print a JSON document");
+  info->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
 
   struct LearnArgs {
     std::string ansur;
@@ -50,6 +52,8 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
                    "Folder with ansur2_male.csv and ansur2_female.csv")
       ->required();
   learn->add_option("--out", learn_args->out, "Output folder")->capture_default_str();
+  learn->add_flag("--json", global.json, "Print a JSON summary (the files written)");
+  learn->add_flag("--quiet,-q", global.quiet, "Print nothing but errors");
 
   return [=, &global]() -> int {
     if (info->parsed()) {
@@ -59,6 +63,7 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
         PrintJson(body::ToJson(summary));
         return 0;
       }
+      if (global.quiet) return 0;
       std::string sets;
       for (const auto& set : summary.parameter_sets) {
         if (!sets.empty()) sets += ", ";
@@ -77,8 +82,12 @@ Runner AddModelCommands(CLI::App& app, GlobalOptions& global) {
       return 0;
     }
     if (learn->parsed()) {
+      CheckOutputNotInput("--out", learn_args->out, "--ansur", learn_args->ansur);
       body::RegenerateShapeSpaces(learn_args->ansur, learn_args->out);
-      if (!global.quiet)
+      if (global.json)
+        PrintJson({{"male", learn_args->out + "/ansur2_male.json"},
+                   {"female", learn_args->out + "/ansur2_female.json"}});
+      else if (!global.quiet)
         std::cout << "wrote " << learn_args->out << "/ansur2_male.json and ansur2_female.json\n";
       return 0;
     }

@@ -9,6 +9,7 @@
 #include "umbra/io/capture.h"
 #include "umbra/io/run_files.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -37,10 +38,11 @@ Runner AddOverlayCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--frames", args->frames,
                   "Frames to draw, e.g. 0-99 or 10,20,30-40 (default: all of the motion's)");
   cmd->add_option("--every", args->options.every, "Draw every N-th of those frames")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(1, 1000000));
   cmd->add_option("--sheet-rows", args->options.sheet_rows, "Frames in the contact sheet")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(IntInRange(1, 100));
   cmd->add_flag("--no-foreground", args->no_foreground,
                 "Do not outline the observed foreground (magenta)");
   cmd->add_flag("--no-video", args->no_video, "Write only the PNG frames and the contact sheet");
@@ -68,6 +70,8 @@ Runner AddOverlayCommand(CLI::App& app, GlobalOptions& global) {
         throw InputError(settings.string(), "key capture", "expected the capture folder");
       capture_path = j["capture"].get<std::string>();
     }
+    CheckOutputNotInput("--out", args->out, "--capture", CaptureFolder(capture_path));
+    CheckOutputNotInput("--out", args->out, "RUN", motion_path);
     const io::Capture capture = io::ReadCapture(capture_path);
     io::ValidateOptions validate;
     validate.cameras = args->options.cameras;

@@ -6,6 +6,7 @@
 #include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
 #include "umbra/observe/segment_capture.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -28,15 +29,18 @@ Runner AddSegmentCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--cameras", args->options.cameras, "Cameras to segment, by name (default: all)")
       ->delimiter(',');
   cmd->add_option("--frames", args->options.frames,
-                  "Number of frames from the first (default: all)");
+                  "Number of frames from the first (default: all)")
+      ->check(IntInRange(1, 1000000000));
   cmd->add_option("--sheet-rows", args->options.sheet_rows, "Frames sampled on the contact sheet")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(1, 100));
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
     image::CheckSegmentationMethod(args->options.method, "--method");
+    CheckOutputNotInput("--out", args->out, "CAPTURE", CaptureFolder(args->capture));
     const io::Capture capture = io::ReadCapture(args->capture);
     std::unique_ptr<ProgressBar> bar;
     const auto s =

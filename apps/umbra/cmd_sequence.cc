@@ -8,6 +8,7 @@
 #include "umbra/learn/sequence.h"
 #include "umbra/learn/training.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 
 namespace umbra::cli {
 
@@ -35,10 +36,10 @@ Runner AddSequenceCommand(CLI::App& app, GlobalOptions& global) {
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--blend", a->blend, "Transition time between clips, s")
       ->capture_default_str()
-      ->check(NonNegative());
+      ->check(InRange(0, 60));
   cmd->add_option("--fps", a->fps, "Frame rate of the sequence")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(InRange(1, 1000));
   cmd->add_option("--cache", a->cache, "Folder keeping retargeted BVH files");
   cmd->add_option("--out", a->out, "Motion file to write (.json)")->required();
   cmd->add_option("--labels-out", a->labels_out,
@@ -50,6 +51,24 @@ Runner AddSequenceCommand(CLI::App& app, GlobalOptions& global) {
     if (!cmd->parsed()) return -1;
     if (a->labels.size() > a->clips.size())
       throw InputError("--labels", "", "more labels files than clips");
+    std::string labels_out = a->labels_out;
+    if (labels_out.empty()) {
+      labels_out = a->out;
+      if (labels_out.size() > 5 && labels_out.ends_with(".json"))
+        labels_out.resize(labels_out.size() - 5);
+      labels_out += ".labels.csv";
+    }
+    // Neither output may overwrite a clip, a labels file or the other output.
+    const std::string labels_option = a->labels_out.empty() ? "the labels file" : "--labels-out";
+    for (const std::string& input : a->clips) {
+      CheckOutputNotInput("--out", a->out, "--clips", input);
+      CheckOutputNotInput(labels_option, labels_out, "--clips", input);
+    }
+    for (const std::string& input : a->labels) {
+      CheckOutputNotInput("--out", a->out, "--labels", input);
+      CheckOutputNotInput(labels_option, labels_out, "--labels", input);
+    }
+    CheckOutputNotInput(labels_option, labels_out, "--out", a->out);
     learn::TrainingOptions t;
     t.fps = a->fps;
     t.cache = a->cache;
@@ -69,13 +88,6 @@ Runner AddSequenceCommand(CLI::App& app, GlobalOptions& global) {
     o.fps = a->fps;
     o.blend_seconds = a->blend;
     const learn::LabelledMotion s = learn::Concatenate(order, o);
-    std::string labels_out = a->labels_out;
-    if (labels_out.empty()) {
-      labels_out = a->out;
-      if (labels_out.size() > 5 && labels_out.ends_with(".json"))
-        labels_out.resize(labels_out.size() - 5);
-      labels_out += ".labels.csv";
-    }
     io::WriteMotion(a->out, s.motion);
     const auto ranges = learn::FramesToRanges(s.labels);
     learn::WriteLabelRanges(labels_out, ranges);

@@ -10,6 +10,7 @@
 #include "umbra/sim/rig_presets.h"
 #include "umbra/sim/studio.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -103,6 +104,15 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
 
   return [=, &global]() -> int {
     if (!cmd->parsed()) return -1;
+    // The capture folder written must not hold (or be) the motion or the rig calibration read.
+    CheckOutputNotInput("--out", args->out, "--motion", args->o.motion);
+    CheckOutputNotInput("--out", args->out, "--rig", args->o.rig);
+    for (const auto& [option, input] :
+         {std::pair<std::string, std::string>{"--motion", args->o.motion}, {"--rig", args->o.rig}})
+      if (IsSameOrInside(input, args->out))
+        throw InputError("--out", args->out,
+                         "holds " + option + " (" + input +
+                             "), which writing the capture would overwrite; choose another folder");
     sim::StudioOptions opts = args->o;
     if (!args->resolution.empty()) opts.resolution = ParseResolution(args->resolution);
     if (!args->ansur.empty()) opts.ansur_dir = args->ansur;

@@ -2,7 +2,6 @@
 #include <spdlog/spdlog.h>
 
 #include <csignal>
-#include <filesystem>
 #include <iostream>
 #include <limits>
 
@@ -114,11 +113,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                        "default, and --thesis-only switches them off");
     image::CheckSegmentationMethod(args->options.segmentation, "--segmentation");
     // A capture folder is never written into (its groundtruth/ would be overwritten).
-    {
-      std::filesystem::path folder = args->capture;
-      if (std::filesystem::is_regular_file(folder)) folder = folder.parent_path();
-      CheckOutputNotInput("--out", args->out, "CAPTURE", folder.empty() ? "." : folder);
-    }
+    CheckOutputNotInput("--out", args->out, "CAPTURE", CaptureFolder(args->capture));
     const io::Capture capture = io::ReadCapture(args->capture);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =

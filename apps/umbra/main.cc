@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "cli.h"
@@ -30,6 +31,18 @@ int main(int argc, char** argv) {
       umbra::cli::AddSequenceCommand(app, global),
   };
 
+  // CLI11 answers an unknown first word with "A subcommand is required"; name the word.
+  if (argc > 1 && argv[1][0] != '\0') {
+    const std::string first = argv[1];
+    bool known = first == "-h" || first == "--help" || first == "--version";
+    for (const CLI::App* sub : app.get_subcommands({})) known = known || sub->check_name(first);
+    if (!known) {
+      std::fprintf(stderr,
+                   "umbra: error: %s '%s'; run 'umbra --help' for the commands and options\n",
+                   first[0] == '-' ? "unknown option" : "unknown command", first.c_str());
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

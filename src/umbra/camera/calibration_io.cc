@@ -54,6 +54,9 @@ struct Matrix {
 void CheckFinite(const Matrix& m, const std::string& src, const std::string& key) {
   for (double x : m.v) {
     if (!std::isfinite(x)) throw InputError(src, Key(key), "contains a non-finite number");
+    // Beyond this no camera quantity (pixels, mm, distortion) means anything; it only overflows.
+    if (std::abs(x) > 1e9)
+      throw InputError(src, Key(key), "contains " + Num(x) + ", expected numbers within +-1e9");
   }
 }
 
@@ -70,6 +73,12 @@ Eigen::Matrix3d CameraMatrixFrom(const Matrix& m, const std::string& src, const 
     throw InputError(
         src, Key(key),
         "focal lengths must be positive, got fx = " + Num(k(0, 0)) + ", fy = " + Num(k(1, 1)));
+  }
+  // A focal length below a pixel (1e-300, say) or above 1e7 pixels is no lens.
+  if (k(0, 0) < 1 || k(1, 1) < 1 || k(0, 0) > 1e7 || k(1, 1) > 1e7) {
+    throw InputError(src, Key(key),
+                     "expected focal lengths from 1 to 1e7 pixels, got fx = " + Num(k(0, 0)) +
+                         ", fy = " + Num(k(1, 1)));
   }
   // OpenCV's projection ignores skew and the bottom row, so a file with them means something
   // this model (and OpenCV) cannot reproduce.

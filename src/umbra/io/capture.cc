@@ -104,6 +104,9 @@ std::string Line(const toml::node& n) {
 }
 
 // Reads one TOML table, remembering the keys used so that Finish() can refuse unknown ones.
+// Frame numbers and counts of a capture: 1e9 frames are 463 days at 25 fps.
+constexpr std::int64_t kMaxFrames = 1000000000;
+
 class TableReader {
  public:
   TableReader(const toml::table& table, std::string prefix, std::string src)
@@ -124,13 +127,37 @@ class TableReader {
   [[noreturn]] void Fail(const std::string& k, const toml::node& n, const std::string& what) {
     throw InputError(src_, Key(k) + Line(n), what);
   }
+  // Every number of a capture.toml is finite and within +-kMaxMagnitude (1e9: a thousand
+  // kilometres in mm); keys with a narrower documented range check it themselves.
+  static constexpr double kMaxMagnitude = 1e9;
   double Number(const std::string& k, const toml::node& n) {
-    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-    if (const auto* f = n.as_floating_point()) {
+    double v = 0;
+    if (const auto* i = n.as_integer()) {
+      v = static_cast<double>(i->get());
+    } else if (const auto* f = n.as_floating_point()) {
       if (!std::isfinite(f->get())) Fail(k, n, "expected a finite number");
-      return f->get();
+      v = f->get();
+    } else {
+      Fail(k, n, "expected a number, got a " + TypeName(n));
     }
-    Fail(k, n, "expected a number, got a " + TypeName(n));
+    if (std::abs(v) > kMaxMagnitude) Fail(k, n, "expected a number within +-1e9");
+    return v;
+  }
+  // An integer read at full width (64 bits) and refused outside [lo, hi] instead of truncated.
+  int Int(const std::string& k, const toml::node& n, std::int64_t lo, std::int64_t hi) {
+    const std::int64_t v = Integer(k, n);
+    if (v < lo || v > hi)
+      Fail(k, n,
+           "expected an integer from " + std::to_string(lo) + " to " + std::to_string(hi) +
+               ", got " + std::to_string(v));
+    return static_cast<int>(v);
+  }
+  int Int(const std::string& k, std::int64_t lo, std::int64_t hi) {
+    return Int(k, Require(k), lo, hi);
+  }
+  int Int(const std::string& k, int fallback, std::int64_t lo, std::int64_t hi) {
+    const toml::node* n = Get(k);
+    return n ? Int(k, *n, lo, hi) : fallback;
   }
   double Number(const std::string& k) { return Number(k, Require(k)); }
   double Number(const std::string& k, double fallback) {
@@ -316,9 +343,10 @@ bool SplitPattern(const std::string& p, std::string& spec, std::size_t& begin, s
     }
     std::size_t j = i + 1;
     while (j < p.size() && (p[j] == '0' || p[j] == '-')) ++j;
+    const std::size_t width_begin = j;
     while (j < p.size() && std::isdigit(static_cast<unsigned char>(p[j]))) ++j;
     if (j >= p.size() || (p[j] != 'd' && p[j] != 'i' && p[j] != 'u')) return false;
-    if (j - i > 6) return false;  // width at most 4 digits
+    if (j - width_begin > 4) return false;  // width at most 4 digits (flags not counted)
     spec = p.substr(i, j - i + 1);
     begin = i;
     end = j + 1;
@@ -556,14 +584,16 @@ Capture ReadCapture(const fs::path& path) {
   TableReader r(root, "", src);
   if (r.String("format") != kCaptureFormat)
     throw InputError(src, "key format", std::string("expected \"") + kCaptureFormat + "\"");
-  c.version = static_cast<int>(r.Integer("version"));
-  if (c.version != kCaptureVersion)
+  const std::int64_t version = r.Integer("version");  // compared at full width
+  if (version != kCaptureVersion)
     throw InputError(src, "key version",
-                     "unsupported version " + std::to_string(c.version) + " (this umbra reads " +
+                     "unsupported version " + std::to_string(version) + " (this umbra reads " +
                          std::to_string(kCaptureVersion) + ")");
+  c.version = kCaptureVersion;
   c.generator = r.String("generator", "");
   c.fps = r.Number("fps");
   if (!(c.fps > 0)) throw InputError(src, "key fps", "expected a positive frame rate");
+  if (c.fps > 1000) throw InputError(src, "key fps", "expected a frame rate of at most 1000");
   c.realism = r.String("realism", "real");
   if (c.realism != "clean" && c.realism != "realistic" && c.realism != "real")
     throw InputError(src, "key realism",
@@ -574,8 +604,9 @@ Capture ReadCapture(const fs::path& path) {
   {
     const auto size = r.Numbers("image_size", r.Require("image_size"), 2);
     if (size[0] != std::floor(size[0]) || size[1] != std::floor(size[1]) || size[0] < 1 ||
-        size[1] < 1)
-      throw InputError(src, "key image_size", "expected [width, height] in whole pixels");
+        size[1] < 1 || size[0] > 100000 || size[1] > 100000)
+      throw InputError(src, "key image_size",
+                       "expected [width, height] in whole pixels, 1 to 100000 each");
     c.width = static_cast<int>(size[0]);
     c.height = static_cast<int>(size[1]);
   }
@@ -585,11 +616,12 @@ Capture ReadCapture(const fs::path& path) {
   if (!frames) throw InputError(src, "key frames", "missing [frames] table (start, count)");
   {
     TableReader fr(*frames, "frames", src);
-    c.first_frame = static_cast<int>(fr.Integer("start"));
+    const std::int64_t start = fr.Integer("start");
     const std::int64_t count = fr.Integer("count");
-    if (c.first_frame < 0) throw InputError(src, "key frames.start", "expected >= 0");
+    if (start < 0) throw InputError(src, "key frames.start", "expected >= 0");
     if (count < 1) throw InputError(src, "key frames.count", "expected at least one frame");
-    c.frame_count = static_cast<int>(count);
+    c.first_frame = fr.Int("start", 0, kMaxFrames);
+    c.frame_count = fr.Int("count", 1, kMaxFrames);
     fr.Finish();
   }
 
@@ -632,16 +664,16 @@ Capture ReadCapture(const fs::path& path) {
     cam.silhouettes = cr.String("silhouettes", "");
     cam.labels = cr.String("labels", "");
     cam.background = cr.String("background", "");
-    cam.background_frames = static_cast<int>(cr.Integer("background_frames", 0));
+    cam.background_frames = cr.Int("background_frames", 0, 0, kMaxFrames);
     cam.original_calibration = cr.String("original_calibration", "");
-    cam.frame_offset = static_cast<int>(cr.Integer("frame_offset", 0));
+    cam.frame_offset = cr.Int("frame_offset", 0, -kMaxFrames, kMaxFrames);
     auto decoded = [&](const char* key, const std::string& stream) {
       const std::int64_t v = cr.Integer(key, 0);
       if (!cr.Get(key)) return 0;
       if (v < 1) throw InputError(src, cr.Key(key), "expected the number of decoded frames (>= 1)");
       if (stream.empty() || IsFramePattern(stream))
         throw InputError(src, cr.Key(key), "given without a video file to count");
-      return static_cast<int>(v);
+      return cr.Int(key, 0, 1, kMaxFrames);
     };
     cam.images_decoded_frames = decoded("images_decoded_frames", cr.String("images", ""));
     cam.background_decoded_frames =

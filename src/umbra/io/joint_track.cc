@@ -1,6 +1,7 @@
 #include "umbra/io/joint_track.h"
 
 #include <charconv>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -49,6 +50,12 @@ double ParseNumber(const std::string& cell, const std::string& file, int line, i
     throw InputError(
         file, "line " + std::to_string(line),
         "column " + std::to_string(column + 1) + " is '" + cell + "', expected a number");
+  // Positions are mm and times seconds: a NaN, an infinity or 1e300 is a broken file, not a
+  // joint position (it would turn every error computed from it into NaN).
+  if (!std::isfinite(value) || std::abs(value) > 1e9)
+    throw InputError(file, "line " + std::to_string(line),
+                     "column " + std::to_string(column + 1) + " is '" + cell +
+                         "', expected a finite number within +-1e9");
   return value;
 }
 
@@ -115,6 +122,14 @@ JointTrack ReadJointTrack(const std::filesystem::path& path) {
       for (int a = 0; a < 3; ++a)
         p(a, j) = ParseNumber(cells[2 + 3 * j + a], file, line_number, 2 + 3 * j + a);
     const double frame = ParseNumber(cells[0], file, line_number, 0);
+    if (frame != std::floor(frame) || frame < 0)
+      throw InputError(file, "line " + std::to_string(line_number),
+                       "frame '" + cells[0] + "' is not a whole number >= 0");
+    if (!track.frames.empty() && frame <= track.frames.back())
+      throw InputError(file, "line " + std::to_string(line_number),
+                       "frame " + cells[0] + (frame == track.frames.back() ? " is repeated" : "") +
+                           "; expected frame numbers that increase from row to row (after " +
+                           std::to_string(track.frames.back()) + ")");
     track.AddFrame(static_cast<int>(frame), ParseNumber(cells[1], file, line_number, 1), p);
   }
   return track;

@@ -1,5 +1,7 @@
 #include "umbra/io/motion_file.h"
 
+#include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -29,6 +31,11 @@ std::vector<double> ReadNumbers(const Json& j, const std::string& file, const st
     if (!j[i].is_number())
       throw InputError(file, "key " + key + "[" + std::to_string(i) + "]", "expected a number");
     v.push_back(j[i].get<double>());
+    // Angles (deg), positions and lengths (mm): beyond 1e9 a value only overflows the
+    // kinematics into NaN.
+    if (!std::isfinite(v.back()) || std::abs(v.back()) > 1e9)
+      throw InputError(file, "key " + key + "[" + std::to_string(i) + "]",
+                       "expected a finite number within +-1e9, got " + j[i].dump());
   }
   return v;
 }
@@ -109,19 +116,21 @@ Motion ReadMotion(const std::filesystem::path& path) {
   };
   if (require("format") != kFormat)
     throw InputError(file, "key format", std::string("expected \"") + kFormat + "\"");
-  if (!require("version").is_number_integer() || j["version"].get<int>() != kVersion)
+  if (!require("version").is_number_integer() || j["version"].get<std::int64_t>() != kVersion)
     throw InputError(file, "key version", "expected version 1");
   Motion m;
   if (!require("parameter_set").is_string())
     throw InputError(file, "key parameter_set", "expected a string");
   m.set =
       &body::ParameterSet::Get(j["parameter_set"].get<std::string>(), file + ", key parameter_set");
-  if (!require("fps").is_number() || j["fps"].get<double>() <= 0)
-    throw InputError(file, "key fps", "expected a positive number");
+  if (!require("fps").is_number() || !(j["fps"].get<double>() > 0) ||
+      !(j["fps"].get<double>() <= 1000))
+    throw InputError(file, "key fps", "expected a positive number of at most 1000");
   m.fps = j["fps"].get<double>();
   if (j.contains("first_frame")) {
-    if (!j["first_frame"].is_number_integer())
-      throw InputError(file, "key first_frame", "expected an integer");
+    if (!j["first_frame"].is_number_integer() || j["first_frame"].get<std::int64_t>() < 0 ||
+        j["first_frame"].get<std::int64_t>() > 1000000000)
+      throw InputError(file, "key first_frame", "expected an integer from 0 to 1000000000");
     m.first_frame = j["first_frame"].get<int>();
   }
   const Json& names = require("parameters");
