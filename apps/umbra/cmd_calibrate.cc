@@ -178,8 +178,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
         options.fix_k3 = in->fix_k3;
         const camera::IntrinsicsCalibration cal = camera::CalibrateIntrinsics(
             views.views, spec, views.width, views.height, OutName(name, out), views.clip, options);
-        fs::create_directories(fs::path(out).parent_path().empty() ? fs::path(".")
-                                                                   : fs::path(out).parent_path());
+        CreateOutputFolder("--out", fs::path(out).parent_path());
         camera::WriteOpenCvCalibration(out, cal.camera);
         const camera::Camera& c = cal.camera;
         const camera::Distortion& d = c.distortion();
@@ -268,8 +267,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
         const camera::Camera named(OutName(names[i], out), fb.camera.width(), fb.camera.height(),
                                    fb.camera.CameraMatrix(), fb.camera.distortion(),
                                    fb.camera.rotation(), fb.camera.translation());
-        fs::create_directories(fs::path(out).parent_path().empty() ? fs::path(".")
-                                                                   : fs::path(out).parent_path());
+        CreateOutputFolder("--out", fs::path(out).parent_path());
         camera::WriteOpenCvCalibration(out, named);
         const Eigen::Vector3d centre = named.Centre();
         if (global.json) {

@@ -48,7 +48,7 @@ int RunHeldOut(const Args& a, const GlobalOptions& global) {
   options.tracking_cameras = eval::TrackingCameras(a.motion);
   const eval::HeldOutResult r =
       eval::HeldOutIoU(capture, io::ReadMotion(a.motion), options, a.motion);
-  fs::create_directories(out);
+  CreateOutputFolder("--out", out);
   const fs::path csv = out / ("iou_" + a.camera + ".csv");
   const fs::path plot = out / ("iou_" + a.camera + ".png");
   eval::WriteHeldOutCsv(csv, r);
@@ -162,7 +162,7 @@ Runner AddEvalCommand(CLI::App& app, GlobalOptions& global) {
       eval::AttachSilhouetteFit(fits, s);
       fit = eval::SummarizeFit(s, kFailureMm);
     }
-    std::filesystem::create_directories(out);
+    CreateOutputFolder("--out", out);
     eval::WriteErrorCsv(out / "errors.csv", s);
     eval::WriteErrorPlot(out / "errors.png", s,
                          std::filesystem::path(args->estimate).filename().string());

@@ -6,6 +6,7 @@
 #include "cli.h"
 #include "umbra/experiment/experiment.h"
 #include "umbra/util/error.h"
+#include "umbra/util/output_path.h"
 #include "umbra/util/progress.h"
 
 namespace umbra::cli {
@@ -51,6 +52,7 @@ Runner AddExperimentCommand(CLI::App& app, GlobalOptions& global) {
     if (const int rc = learn_experiments(); rc >= 0) return rc;
     if (out->empty()) throw InputError("--out", "", "expected an output folder");
     o->out = *out;
+    CreateOutputFolder("--out", *out);
     o->progress = [&](const std::string& run, int done, int total) {
       if (!global.quiet && !global.json)
         std::fprintf(stderr, "[%d/%d] %s\n", done + (run != "done"), total, run.c_str());

@@ -73,6 +73,7 @@ Runner AddOverlayCommand(CLI::App& app, GlobalOptions& global) {
     CheckOutputNotInput("--out", args->out, "--capture", CaptureFolder(capture_path));
     CheckOutputNotInput("--out", args->out, "RUN", motion_path);
     const io::Capture capture = io::ReadCapture(capture_path);
+    CreateOutputFolder("--out", args->out);
     io::ValidateOptions validate;
     validate.cameras = args->options.cameras;
     validate.require_initial_pose = false;

@@ -115,6 +115,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
     // A capture folder is never written into (its groundtruth/ would be overwritten).
     CheckOutputNotInput("--out", args->out, "CAPTURE", CaptureFolder(args->capture));
     const io::Capture capture = io::ReadCapture(args->capture);
+    CreateOutputFolder("--out", args->out);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =
         track::Track(capture, args->out, args->options, [&](const track::FrameReport& r) {

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -61,6 +62,13 @@ int main(int argc, char** argv) {
     return 2;
   } catch (const umbra::InputError& e) {
     std::fprintf(stderr, "umbra: error: %s\n", e.what());
+    return 2;
+  } catch (const std::filesystem::filesystem_error& e) {
+    // A path the user named cannot be read, written or created (permissions, a file where a
+    // folder should be): an input error, reported with the path.
+    std::fprintf(stderr, "umbra: error: %s: %s\n",
+                 e.path1().empty() ? "(path)" : e.path1().string().c_str(),
+                 e.code().message().c_str());
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "umbra: unexpected error: %s\n", e.what());

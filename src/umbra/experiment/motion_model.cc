@@ -1,5 +1,6 @@
 #include "umbra/experiment/motion_model.h"
 
+#include <charconv>
 #include <cstdio>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -36,10 +37,20 @@ double SumColumn(const fs::path& stats, int column) {
   std::string line;
   std::getline(in, line);
   double sum = 0;
+  int line_number = 1;
   while (std::getline(in, line)) {
-    size_t at = 0;
-    for (int c = 0; c < column; ++c) at = line.find(',', at) + 1;
-    sum += std::stod(line.substr(at));
+    ++line_number;
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+    const std::string cell = column < static_cast<int>(cells.size()) ? cells[column] : "";
+    double v = 0;
+    const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+    if (ec != std::errc() || ptr != cell.data() + cell.size() || cell.empty())
+      throw InputError(stats.string(), "line " + std::to_string(line_number),
+                       "column " + std::to_string(column + 1) + " is '" + cell +
+                           "', expected a number (a torn or foreign stats.csv)");
+    sum += v;
   }
   return sum;
 }

@@ -43,4 +43,14 @@ void CheckOutputNotInput(const std::string& output_option, const fs::path& outpu
                               "); choose an output outside it so the input is not overwritten");
 }
 
+void CreateOutputFolder(const std::string& option, const fs::path& path) {
+  if (path.empty()) return;
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec)
+    throw InputError(option, path.string(), "cannot create the output folder: " + ec.message());
+  if (!fs::is_directory(path, ec))
+    throw InputError(option, path.string(), "exists and is not a folder");
+}
+
 }  // namespace umbra

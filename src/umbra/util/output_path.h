@@ -17,4 +17,8 @@ bool IsSameOrInside(const std::filesystem::path& output, const std::filesystem::
 void CheckOutputNotInput(const std::string& output_option, const std::filesystem::path& output,
                          const std::string& input_option, const std::filesystem::path& input);
 
+// Creates the output folder `path` (and its parents) for option `option`, or throws
+// InputError(option, path, reason) when it cannot: a file in the way, no permission.
+void CreateOutputFolder(const std::string& option, const std::filesystem::path& path);
+
 }  // namespace umbra

@@ -84,5 +84,18 @@ TEST_F(OutputPathTest, CheckNamesBothOptions) {
   EXPECT_NO_THROW(CheckOutputNotInput("--out", dir_ / "run", "CAPTURE", dir_ / "cap"));
 }
 
+TEST_F(OutputPathTest, OutputFolderUnderAFileIsAnInputError) {
+  EXPECT_NO_THROW(CreateOutputFolder("--out", dir_ / "run" / "deeper"));
+  EXPECT_TRUE(fs::is_directory(dir_ / "run" / "deeper"));
+  try {
+    CreateOutputFolder("--out", dir_ / "cap" / "capture.toml" / "run");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.source(), "--out");
+    EXPECT_NE(std::string(e.what()).find("cannot create the output folder"), std::string::npos);
+  }
+  EXPECT_THROW(CreateOutputFolder("--out", dir_ / "cap" / "capture.toml"), InputError);
+}
+
 }  // namespace
 }  // namespace umbra
