@@ -91,7 +91,8 @@ Runner AddSimulateCommand(CLI::App& app, GlobalOptions& global) {
   cmd->add_option("--people", o.people,
                   "People to track (1-3): the others replay the motion on their own bodies and "
                   "clothes, passing and crossing the first")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(IntInRange(1, 3));
   cmd->add_option("--background-frames", o.background_frames,
                   "Frames of the empty-scene clip per camera")
       ->capture_default_str()

@@ -115,6 +115,17 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
     // A capture folder is never written into (its groundtruth/ would be overwritten).
     CheckOutputNotInput("--out", args->out, "CAPTURE", CaptureFolder(args->capture));
     const io::Capture capture = io::ReadCapture(args->capture);
+    // An unknown --subjects name would otherwise be ignored by the one-person tracker.
+    for (const std::string& name : args->options.subjects) {
+      std::string known;
+      bool found = false;
+      for (const io::CaptureSubject& subject : capture.subjects) {
+        found = found || subject.name == name;
+        known += (known.empty() ? "" : ", ") + subject.name;
+      }
+      if (!found)
+        throw InputError("--subjects", name, "no such subject in the capture; it has: " + known);
+    }
     CreateOutputFolder("--out", args->out);
     std::unique_ptr<ProgressBar> bar;
     const auto summary =
