@@ -151,4 +151,16 @@ calibration_variant(cal_focal_huge "3.8139227393854111e\\+02 0\\. 1\\.9150000000
 calibration_variant(cal_no_matrix "<camera_matrix" "<kamera_matrix")
 calibration_variant(cal_translation_nan "<translation_vectors type_id=\"opencv-matrix\">\n  <rows>3</rows>\n  <cols>1</cols>\n  <dt>d</dt>\n  <data>\n    [-0-9.e+]+"
   "<translation_vectors type_id=\"opencv-matrix\">\n  <rows>3</rows>\n  <cols>1</cols>\n  <dt>d</dt>\n  <data>\n    .nan")
+# A capture whose cam1 frame 1 is a PNG cut in half (as by a full disk or an interrupted copy).
+capture_variant(cap_truncated_png "images = \"../cap/images/cam1/" "images = \"cam1/")
+file(COPY "${FIX}/cap/images/cam1/" DESTINATION "${FIX}/cap_truncated_png/cam1")
+file(SIZE "${FIX}/cap/images/cam1/000001.png" png_size)
+math(EXPR half "${png_size} / 2")
+execute_process(COMMAND head -c ${half} "${FIX}/cap/images/cam1/000001.png"
+  OUTPUT_FILE "${FIX}/cap_truncated_png/cam1/000001.png" RESULT_VARIABLE rc)
+if(NOT rc STREQUAL "0")
+  message(FATAL_ERROR "cannot truncate a PNG with head -c")
+endif()
+# A strategy file asking for an allocation-sized budget.
+file(WRITE "${FIX}/strategy_budget.toml" "strategy = \"bihs\"\nbudget = 2000000000\n")
 message(STATUS "bad-input fixtures in ${FIX}")

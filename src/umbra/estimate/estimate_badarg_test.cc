@@ -85,6 +85,10 @@ TEST(EstimateBadArg, NegativeParticleCount) {
   EXPECT_THAT(step.where, HasSubstr("key stage[0].sequences[0][0].particles"));
   const Caught budget = ParseError("budget = -1\n" + Strategy(kGoodSchedule, kGoodStage));
   EXPECT_THAT(budget.where, HasSubstr("key budget"));
+  // An allocation-sized budget is refused, not clamped.
+  const Caught huge = ParseError("budget = 2000000000\n" + Strategy(kGoodSchedule, kGoodStage));
+  EXPECT_THAT(huge.where, HasSubstr("key budget"));
+  EXPECT_THAT(huge.message, HasSubstr("expected 0 to 1000000"));
 }
 
 TEST(EstimateBadArg, BetaScheduleLengthMismatch) {

@@ -472,8 +472,9 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
   if (const toml::node* n = root.get("budget")) {
     const std::int64_t b = r.Integer(*n, "budget");
-    if (b < 0) r.Fail("budget", n, "must not be negative");
-    c.budget = static_cast<int>(std::min<std::int64_t>(b, 100000000));
+    // The range of `umbra track --budget`: more is an allocation, not a setting.
+    if (b < 0 || b > 1000000) r.Fail("budget", n, "expected 0 to 1000000 evaluations per frame");
+    c.budget = static_cast<int>(b);
   }
 
   // The thesis's sampler.

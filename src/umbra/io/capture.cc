@@ -366,6 +366,31 @@ std::string Unescape(const std::string& s) {
 }
 }  // namespace
 
+namespace {
+// Reads an image file whole and decodes it. OpenCV decodes a truncated JPEG or PNG partly
+// (grey below the cut) with only a warning on stderr; a frame cut short is refused instead:
+// a JPEG must end with its EOI marker (FF D9), a PNG with its IEND chunk.
+cv::Mat ReadImageFile(const fs::path& path, const std::string& where) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return {};
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto starts = [&](std::string_view magic) { return bytes.rfind(magic, 0) == 0; };
+  std::size_t end = bytes.size();
+  if (starts("\xFF\xD8")) {
+    while (end > 2 && (bytes[end - 1] == '\0' || bytes[end - 1] == '\n')) --end;  // padding
+    if (end < 4 || bytes.compare(end - 2, 2, "\xFF\xD9") != 0)
+      throw InputError(path.string(), where,
+                       "truncated JPEG (no end-of-image marker): the file was cut short");
+  } else if (starts("\x89PNG\r\n\x1A\n")) {
+    if (end < 12 || bytes.compare(end - 8, 4, "IEND") != 0)
+      throw InputError(path.string(), where,
+                       "truncated PNG (no IEND chunk): the file was cut short");
+  }
+  const std::vector<uchar> data(bytes.begin(), bytes.end());
+  return cv::imdecode(data, cv::IMREAD_UNCHANGED);
+}
+}  // namespace
+
 bool IsFramePattern(const std::string& pattern) {
   std::string spec;
   std::size_t b = 0, e = 0;
@@ -897,7 +922,7 @@ void CheckStream(const Capture& c, const CaptureCamera& cam, const std::string& 
     if (o.check_image_size) {
       for (int f : {pattern_first, pattern_first + count - 1}) {
         const fs::path p = c.Resolve(FormatFramePath(source, f));
-        const cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
+        const cv::Mat img = ReadImageFile(p, where);
         if (img.empty()) throw InputError(p.string(), where, "cannot decode the image");
         check_size(img.size(), p.string());
       }
@@ -1042,10 +1067,9 @@ class CaptureFrameSource : public FrameSource {
     Stream& s = streams_[camera];
     if (s.pattern) {
       const fs::path p = Resolve(FormatFramePath(s.source, frame + s.offset));
-      cv::Mat img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-      if (img.empty())
-        throw InputError(p.string(), "camera " + s.camera + ", frame " + std::to_string(frame),
-                         "missing or not a readable image");
+      const std::string where = "camera " + s.camera + ", frame " + std::to_string(frame);
+      cv::Mat img = ReadImageFile(p, where);
+      if (img.empty()) throw InputError(p.string(), where, "missing or not a readable image");
       return img;
     }
     const fs::path p = Resolve(s.source);
