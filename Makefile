@@ -4,7 +4,7 @@ PRESET ?= release
 BUILD := build/$(PRESET)
 JOBS ?= 2
 
-.PHONY: deps build demo test bench format clean
+.PHONY: deps build demo test bench fuzz format clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -23,6 +23,14 @@ test: build
 
 bench: build
 	$(BUILD)/bin/umbra_bench --benchmark_min_time=0.2
+
+# libFuzzer targets (clang, ASan + UBSan) of the readers of user files, FUZZ_RUNS inputs each.
+FUZZ_RUNS ?= 100000
+fuzz:
+	@bash scripts/install-deps.sh --fuzz
+	cmake --preset fuzz
+	cmake --build build/fuzz --target fuzz_targets -j $(JOBS)
+	bash scripts/fuzz.sh build/fuzz/bin $(FUZZ_RUNS)
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cc')

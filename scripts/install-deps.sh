@@ -15,6 +15,10 @@ packages=(
   # header-only k-d tree (the motion graph's spatial index, src/umbra/learn)
   libnanoflann-dev
 )
+# `make fuzz` (scripts/install-deps.sh --fuzz): clang and its libFuzzer runtime.
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

@@ -245,6 +245,20 @@ Matrix ReadMatrix(const cv::FileNode& node, const std::string& src, const std::s
   if (node.empty()) throw InputError(src, Key(key), "missing");
   Matrix out;
   if (node.isMap()) {
+    // OpenCV allocates rows x cols before it reads the data: a header that claims billions of
+    // elements must be refused first (found by fuzzing). Calibration matrices are at most 4x4
+    // (distortion: up to 14 coefficients).
+    constexpr int kMaxElements = 64;
+    const cv::FileNode rows = node["rows"], cols = node["cols"];
+    if (!rows.isInt() || !cols.isInt())
+      throw InputError(src, Key(key),
+                       "expected an opencv-matrix whose rows and cols are whole numbers");
+    if ((static_cast<int>(rows) < 0 || static_cast<int>(cols) < 0 ||
+         static_cast<double>(static_cast<int>(rows)) * static_cast<int>(cols) > kMaxElements))
+      throw InputError(src, Key(key),
+                       "expected a calibration matrix of at most " + std::to_string(kMaxElements) +
+                           " elements, not " + std::to_string(static_cast<int>(rows)) + " x " +
+                           std::to_string(static_cast<int>(cols)));
     cv::Mat m;
     try {
       node >> m;

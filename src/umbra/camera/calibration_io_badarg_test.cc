@@ -129,6 +129,22 @@ TEST(CalibrationBadInput, WrongMatrixSize) {
                            "<cols>1</cols><dt>d</dt><data>1 2</data></translation_vectors>"));
   EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "short.xml", kSize); }),
               AllOf(HasSubstr("short.xml"), HasSubstr("key translation_vectors")));
+  // A header claiming 10^10 elements, or cols that are no number: refused before OpenCV
+  // allocates the matrix (found by fuzzing).
+  WriteText(
+      dir / "huge.xml",
+      Cam1ConfigWith("translation_vectors",
+                     "<translation_vectors type_id=\"opencv-matrix\"><rows>100000</rows>"
+                     "<cols>100000</cols><dt>d</dt><data>1 2 3</data></translation_vectors>"));
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "huge.xml", kSize); }),
+              AllOf(HasSubstr("huge.xml"), HasSubstr("key translation_vectors"),
+                    HasSubstr("at most 64 elements")));
+  WriteText(dir / "cols.xml",
+            Cam1ConfigWith("translation_vectors",
+                           "<translation_vectors type_id=\"opencv-matrix\"><rows>3</rows>"
+                           "<cols>x</cols><dt>d</dt><data>1 2 3</data></translation_vectors>"));
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "cols.xml", kSize); }),
+              AllOf(HasSubstr("cols.xml"), HasSubstr("whole numbers")));
   // Six distortion coefficients is no OpenCV model.
   WriteText(dir / "d6.xml",
             Cam1ConfigWith("distortion_coefficients",

@@ -220,11 +220,20 @@ Eigen::Vector2d Camera::Project(const Eigen::Vector3d& world) const {
 
 namespace {
 
+// An AVX2 clone chosen at load time; clang (14) cannot multiversion function templates, so its
+// builds (the fuzz preset) take the default code.
+#if defined(__clang__)
+#define UMBRA_PROJECT_CLONES
+#else
+#define UMBRA_PROJECT_CLONES __attribute__((target_clones("avx2", "default")))
+#endif
+
 template <bool kWithDepth>
-__attribute__((target_clones("avx2", "default"))) void ProjectManyImpl(
-    const float* __restrict xyz, int n, float* __restrict uv, float* __restrict depth,
-    const float* r, const float* c_hi, const float* c_lo, float fx, float fy, float cx, float cy,
-    float k1, float k2, float k3, float p1, float p2) {
+UMBRA_PROJECT_CLONES void ProjectManyImpl(const float* __restrict xyz, int n, float* __restrict uv,
+                                          float* __restrict depth, const float* r,
+                                          const float* c_hi, const float* c_lo, float fx, float fy,
+                                          float cx, float cy, float k1, float k2, float k3,
+                                          float p1, float p2) {
   // Locals rather than struct members: lets the compiler keep everything in registers.
   const float r0 = r[0], r1 = r[1], r2 = r[2], r3 = r[3], r4 = r[4], r5 = r[5], r6 = r[6],
               r7 = r[7], r8 = r[8];

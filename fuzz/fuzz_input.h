@@ -1,0 +1,49 @@
+// Shared pieces of the libFuzzer targets: an input written to a file (most readers take paths),
+// and the rule every target checks: a reader either returns or throws umbra::InputError. Any
+// other exception escapes and libFuzzer reports it as a crash, as it does for a failed
+// UMBRA_CHECK, a sanitizer report or a leak.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+
+#include "umbra/util/error.h"
+
+namespace umbra::fuzz {
+
+inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {
+  return {reinterpret_cast<const char*>(data), size};
+}
+
+// A scratch folder of this process (libFuzzer may run several jobs side by side).
+inline const std::filesystem::path& ScratchDir() {
+  static const std::filesystem::path dir = [] {
+    auto d = std::filesystem::temp_directory_path() / ("umbra_fuzz_" + std::to_string(getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+inline std::filesystem::path WriteInput(const std::string& name, std::string_view text) {
+  const std::filesystem::path path = ScratchDir() / name;
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), text.size());
+  return path;
+}
+
+// Runs `read`; an InputError is the expected refusal of bad input.
+template <typename F>
+void ExpectReadOrInputError(F&& read) {
+  try {
+    read();
+  } catch (const InputError&) {
+  }
+}
+
+}  // namespace umbra::fuzz
