@@ -2,7 +2,7 @@
 # hot-path shape error of rendered spans against a foreground index (Eq. 4.20-4.26).
 umbra_add_module(image
   SOURCES mask.cc row_spans.cc morphology.cc components.cc foreground_index.cc bit_mask.cc
-    background_model.cc codebook_model.cc segmenter.cc
+    background_model.cc codebook_model.cc segmenter.cc clip_check.cc
   DEPS umbra::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS ${OpenCV_LIBS})
 

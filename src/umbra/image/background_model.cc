@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "umbra/image/clip_check.h"
 #include "umbra/image/components.h"
 #include "umbra/image/morphology.h"
 #include "umbra/util/error.h"
@@ -12,12 +13,6 @@ namespace {
 
 constexpr double kMadToSigma = 1.4826;
 constexpr float kMinGainSum = 30.0f;  // darker median pixels carry no usable gain ratio
-
-std::string Describe(const cv::Mat& m) {
-  const char* depth[] = {"8U", "8S", "16U", "16S", "32S", "32F", "64F", "16F"};
-  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " CV_" + depth[m.depth()] + "C" +
-         std::to_string(m.channels());
-}
 
 // Median of v (reorders v); the mean of the two middle values for an even count.
 float Median(std::vector<float>& v) {
@@ -31,16 +26,8 @@ float Median(std::vector<float>& v) {
 }  // namespace
 
 void BackgroundModel::Train(const std::vector<cv::Mat>& frames, const std::string& source) {
-  if (frames.empty())
-    throw InputError(source, "", "expected at least one empty-scene frame to train on, got none");
+  internal::CheckEmptySceneClip(frames, source);
   const cv::Mat& first = frames[0];
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const cv::Mat& f = frames[i];
-    if (f.type() != CV_8UC3 || f.size() != first.size() || f.empty())
-      throw InputError(source, "frame " + std::to_string(i),
-                       "is " + Describe(f) + "; expected BGR " + std::to_string(first.cols) + "x" +
-                           std::to_string(first.rows) + " CV_8UC3 like frame 0");
-  }
   const int w = first.cols, h = first.rows, n = static_cast<int>(frames.size());
   median_.create(h, w, CV_32FC3);
   spread_.create(h, w, CV_32FC3);
@@ -114,7 +101,7 @@ Mask BackgroundModel::Segment(const cv::Mat& frame, SegmentStats* stats,
   if (!trained()) throw InputError(source, "", "background model used before training");
   if (frame.type() != CV_8UC3 || frame.size() != median_.size())
     throw InputError(source, "",
-                     "frame is " + Describe(frame) + "; expected BGR " +
+                     "frame is " + internal::DescribeFrame(frame) + "; expected BGR " +
                          std::to_string(median_.cols) + "x" + std::to_string(median_.rows) +
                          " CV_8UC3 like the background clip");
   // Gain: median brightness ratio over all usable pixels, then over those found background.

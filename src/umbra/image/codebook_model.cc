@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "umbra/image/clip_check.h"
 #include "umbra/image/mask_builder.h"
 #include "umbra/util/error.h"
 
@@ -24,12 +25,6 @@ constexpr double kGainMinBrightness = 30.0;
 constexpr double kGainLow = 0.75, kGainHigh = 1.33;
 constexpr int kGainBins = 1160;
 constexpr int kGainMinSamples = 64;
-
-std::string Describe(const cv::Mat& m) {
-  const char* depth[] = {"8U", "8S", "16U", "16S", "32S", "32F", "64F", "16F"};
-  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " CV_" + depth[m.depth()] + "C" +
-         std::to_string(m.channels());
-}
 
 uint16_t ToFixed(double value) {
   return static_cast<uint16_t>(std::clamp(std::lround(value * kUnit), 0L, 65535L));
@@ -174,16 +169,8 @@ int CodebookModel::NumCacheCodewords(int x, int y) const {
 }
 
 void CodebookModel::Train(const std::vector<cv::Mat>& frames, const std::string& source) {
-  if (frames.empty())
-    throw InputError(source, "", "expected at least one empty-scene frame to train on, got none");
+  internal::CheckEmptySceneClip(frames, source);
   const cv::Mat& first = frames[0];
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const cv::Mat& f = frames[i];
-    if (f.type() != CV_8UC3 || f.size() != first.size() || f.empty())
-      throw InputError(source, "frame " + std::to_string(i),
-                       "is " + Describe(f) + "; expected BGR " + std::to_string(first.cols) + "x" +
-                           std::to_string(first.rows) + " CV_8UC3 like frame 0");
-  }
   width_ = first.cols;
   height_ = first.rows;
   num_pixels_ = static_cast<size_t>(width_) * height_;
@@ -327,8 +314,9 @@ Mask CodebookModel::Segment(const cv::Mat& frame, int frame_index, Stats* stats,
   if (!trained()) throw InputError(source, "", "codebook model used before training");
   if (frame.type() != CV_8UC3 || frame.cols != width_ || frame.rows != height_)
     throw InputError(source, "frame " + std::to_string(frame_index),
-                     "is " + Describe(frame) + "; expected BGR " + std::to_string(width_) + "x" +
-                         std::to_string(height_) + " CV_8UC3 like the background clip");
+                     "is " + internal::DescribeFrame(frame) + "; expected BGR " +
+                         std::to_string(width_) + "x" + std::to_string(height_) +
+                         " CV_8UC3 like the background clip");
   const bool layered = options_.layered, adapt = options_.adapt;
   if ((layered || adapt) && any_segmented_ && frame_index <= last_index_)
     throw InputError(source, "frame " + std::to_string(frame_index),

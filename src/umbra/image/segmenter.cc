@@ -5,31 +5,13 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include "umbra/image/clip_check.h"
 #include "umbra/image/components.h"
 #include "umbra/image/morphology.h"
 #include "umbra/util/error.h"
 
 namespace umbra::image {
 namespace {
-
-std::string Describe(const cv::Mat& m) {
-  const char* depth[] = {"8U", "8S", "16U", "16S", "32S", "32F", "64F", "16F"};
-  return std::to_string(m.cols) + "x" + std::to_string(m.rows) + " CV_" + depth[m.depth()] + "C" +
-         std::to_string(m.channels());
-}
-
-void CheckClip(const std::vector<cv::Mat>& frames, const std::string& source) {
-  if (frames.empty())
-    throw InputError(source, "", "expected at least one empty-scene frame to train on, got none");
-  const cv::Mat& first = frames[0];
-  for (size_t i = 0; i < frames.size(); ++i) {
-    const cv::Mat& f = frames[i];
-    if (f.type() != CV_8UC3 || f.size() != first.size() || f.empty())
-      throw InputError(source, "frame " + std::to_string(i),
-                       "is " + Describe(f) + "; expected BGR " + std::to_string(first.cols) + "x" +
-                           std::to_string(first.rows) + " CV_8UC3 like frame 0");
-  }
-}
 
 int SecondsToFrames(double seconds, double fps) {
   return std::max(1, static_cast<int>(std::lround(seconds * fps)));
@@ -66,8 +48,8 @@ class OrderedFrames {
     if (size_.width == 0) throw InputError(source, "", method + " segmenter used before training");
     if (frame.type() != CV_8UC3 || frame.size() != size_)
       throw InputError(source, "frame " + std::to_string(frame_index),
-                       "is " + Describe(frame) + "; expected BGR " + std::to_string(size_.width) +
-                           "x" + std::to_string(size_.height) +
+                       "is " + internal::DescribeFrame(frame) + "; expected BGR " +
+                           std::to_string(size_.width) + "x" + std::to_string(size_.height) +
                            " CV_8UC3 like the background clip");
     if (stateful && any_ && frame_index <= last_)
       throw InputError(source, "frame " + std::to_string(frame_index),
@@ -163,7 +145,7 @@ class OpenCvSegmenter final : public Segmenter {
   }
   std::string_view name() const override { return method_; }
   void Train(const std::vector<cv::Mat>& frames, const std::string& source) override {
-    CheckClip(frames, source);
+    internal::CheckEmptySceneClip(frames, source);
     const int history = std::max(500, static_cast<int>(frames.size()));
     int passes = 1;
     if (method_ == "mog2") {
