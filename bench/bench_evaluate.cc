@@ -24,14 +24,16 @@ camera::Rig Rig(int width, int height) {
   return camera::Rig(cams);
 }
 
-void BM_FullModelEvaluations(benchmark::State& state) {
+// `level` 0 is the full detail, 1 and 2 the coarse levels (half and quarter resolution) of the
+// same observation (SilhouetteError's levels of detail).
+void Evaluations(benchmark::State& state, int level) {
   const int width = static_cast<int>(state.range(0)), height = static_cast<int>(state.range(1));
   const int threads = static_cast<int>(state.range(2));
   tbb::global_control control(tbb::global_control::max_allowed_parallelism, threads);
   const body::BodyModel model;
   const body::ParameterSet& set = body::ParameterSet::Tracking();
   const camera::Rig rig = Rig(width, height);
-  SilhouetteError error(model, set, rig);
+  SilhouetteError error(model, set, rig, SilhouetteError::kDefaultDetailTolerancePx, level + 1);
   Eigen::VectorXd truth = set.NullPose({0, 0, 1000});
   truth[set.Find("USL.rn")] = 0.5;
   truth[set.Find("OAR.rn")] = 1.0;
@@ -51,8 +53,11 @@ void BM_FullModelEvaluations(benchmark::State& state) {
     particles.push_back(p);
   }
   std::vector<double> errors(particles.size());
-  tbb::enumerable_thread_specific<std::unique_ptr<umbra::Evaluator::Scratch>> scratch(
-      [&] { return error.NewScratch(); });
+  tbb::enumerable_thread_specific<std::unique_ptr<umbra::Evaluator::Scratch>> scratch([&] {
+    auto s = error.NewScratch();
+    s->level = level;
+    return s;
+  });
   for (auto _ : state) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, particles.size(), 16),
                       [&](const tbb::blocked_range<size_t>& r) {
@@ -65,11 +70,26 @@ void BM_FullModelEvaluations(benchmark::State& state) {
   state.counters["evaluations_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * particles.size()), benchmark::Counter::kIsRate);
 }
+
+void BM_FullModelEvaluations(benchmark::State& state) { Evaluations(state, 0); }
 BENCHMARK(BM_FullModelEvaluations)
     ->Args({384, 288, 1})
     ->Args({384, 288, 2})
     ->Args({640, 480, 2})
     ->Args({1920, 1080, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The coarse levels of BM_FullModelEvaluations's setup (coarse-to-fine evaluation): the third
+// argument is the threads, the fourth the level.
+void BM_CoarseModelEvaluations(benchmark::State& state) {
+  Evaluations(state, static_cast<int>(state.range(3)));
+}
+BENCHMARK(BM_CoarseModelEvaluations)
+    ->Args({384, 288, 1, 1})
+    ->Args({384, 288, 2, 1})
+    ->Args({384, 288, 1, 2})
+    ->Args({384, 288, 2, 2})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -102,6 +102,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                   "Subjects of capture.toml to track (default: all; several are tracked "
                   "together, one output folder each)")
       ->delimiter(',');
+  cmd->add_option("--coarse-layers", args->options.coarse_layers,
+                  "Coarse to fine: score the first N layers of every annealing step (never its "
+                  "last) at half resolution (default: the strategy's coarse_layers, 0)")
+      ->check(IntInRange(0, 1000));
   cmd->add_flag("--json", global.json, "Print a JSON summary");
   cmd->add_flag("--quiet,-q", global.quiet, "No progress bar or messages");
 

@@ -13,6 +13,7 @@ namespace {
 StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
   if (o.budget > 0) c.budget = o.budget;
   if (o.estimate) c.sampler.estimate = *o.estimate;
+  if (o.coarse_layers) c.sampler.coarse_layers = *o.coarse_layers;
   if (o.thesis_only) {  // the thesis's sampler alone
     c.prediction = {};
     c.mixture.fraction = 0;

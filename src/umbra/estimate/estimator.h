@@ -91,6 +91,9 @@ struct EstimatorOptions {
   // sigma_scale (a quarter of the variance: sigma_scale 0.5). 1 leaves the strategy as it is.
   double particle_scale = 1.0;
   double sigma_scale = 1.0;
+  // Replaces the strategy's coarse_layers (SamplerConfig::coarse_layers; umbra track
+  // --coarse-layers): the first N layers of every step at a coarse level of detail.
+  std::optional<int> coarse_layers;
 };
 
 class Estimator {
@@ -120,6 +123,9 @@ class Estimator {
   // Evaluations one Step() makes (adaptive sets: the most it can make; a [retry] pass, when a
   // frame needs one, adds about as many again).
   virtual std::int64_t NominalEvaluations() const = 0;
+  // The coarsest level of detail Step() asks of the evaluator (Evaluator::Scratch::level), so
+  // that the caller can build an evaluator with that many levels; 0: full detail only.
+  virtual int CoarseLevel() const { return 0; }
 };
 
 // The composition of the sampler and the additions (see the top of this file).
@@ -142,6 +148,9 @@ class HierarchicalEstimator : public Estimator {
   const ParticleSet& particles() const override { return particles_; }
   FrameResult Step(const Evaluator& evaluator, int frame, std::uint64_t seed) override;
   std::int64_t NominalEvaluations() const override;
+  int CoarseLevel() const override {
+    return config_.sampler.coarse_layers > 0 ? config_.sampler.coarse_level : 0;
+  }
 
   const Sampler& sampler() const { return sampler_; }
   const MotionModel& motion() const { return sampler_.motion(); }

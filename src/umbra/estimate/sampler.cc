@@ -268,7 +268,12 @@ ParticleSet Sampler::RunStep(Context& run, const ParticleSet& input, const PlanS
     z_eig.compute(z_cov);
     spread = z_eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().mean();
   };
+  // Coarse to fine: the first layers at a coarse level of detail, never the last (Eq. 4.27
+  // compares the particles of one layer only, so a layer's errors need not be on the scale of
+  // the next's).
+  const int coarse_layers = std::min(config_.coarse_layers, m - 1);
   for (int k = 0; k < m; ++k) {
+    const int level = k < coarse_layers ? config_.coarse_level : 0;
     // Diffusion of this layer (Alg. 4.4 line 6): delta ~ N(0, alpha_k * Sigma). Non-adaptive:
     // alpha_k is the schedule's variance ratio to the previous layer. Adaptive (Eq. 4.42): the
     // diffusion std is alpha^k times the motion model's, VSD / CSD only give it its shape.
@@ -312,6 +317,7 @@ ParticleSet Sampler::RunStep(Context& run, const ParticleSet& input, const PlanS
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& r) {
       std::unique_ptr<Evaluator::Scratch>& scratch = run.scratch.local();
       if (!scratch) scratch = run.evaluator.NewScratch();
+      scratch->level = level;
       Eigen::VectorXd x(dim), z(d);
       for (int i = r.begin(); i != r.end(); ++i) {
         x = prev.states().col(parent[i]);
@@ -353,6 +359,7 @@ ParticleSet Sampler::RunStep(Context& run, const ParticleSet& input, const PlanS
     st.survival = SurvivalDiagnostic(w) / n;
     st.min_error = next.errors().minCoeff();
     st.max_error = next.errors().maxCoeff();
+    st.level = level;
     prev = std::move(next);
     run.stats.evaluations += n;
     run.stats.survival_sum += st.survival;
@@ -364,7 +371,10 @@ ParticleSet Sampler::RunStep(Context& run, const ParticleSet& input, const PlanS
       analyse();
       st.spread = spread;
       run.stats.layer_stats.push_back(st);
-      if (spread < s.r) break;
+      if (spread < s.r) {
+        if (level != 0) RescoreFull(run, prev, step.draw);  // the step ends at full detail
+        break;
+      }
       const double n_m = std::pow(alpha_std, k + 1) * step.particles;  // Eq. 4.43
       const double n_eig = std::min(spread, 1.0) * step.particles;     // Eq. 4.45
       n = std::max(s.min_particles, static_cast<int>(std::lround(0.5 * (n_m + n_eig))));
@@ -373,6 +383,21 @@ ParticleSet Sampler::RunStep(Context& run, const ParticleSet& input, const PlanS
     }
   }
   return prev;
+}
+
+void Sampler::RescoreFull(Context& run, ParticleSet& particles, const body::PartMask& draw) const {
+  const int n = particles.size();
+  tbb::parallel_for(tbb::blocked_range<int>(0, n, 8), [&](const tbb::blocked_range<int>& r) {
+    std::unique_ptr<Evaluator::Scratch>& scratch = run.scratch.local();
+    if (!scratch) scratch = run.evaluator.NewScratch();
+    scratch->level = 0;
+    Eigen::VectorXd x;
+    for (int i = r.begin(); i != r.end(); ++i) {
+      x = particles.states().col(i);
+      particles.errors()[i] = run.evaluator.Error(x, draw, *scratch);
+    }
+  });
+  run.stats.evaluations += n;
 }
 
 SamplerResult Sampler::Run(const Evaluator& evaluator, const ParticleSet& start, int frame,

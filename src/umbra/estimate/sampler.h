@@ -42,7 +42,9 @@
 // Hooks for the additions (none changes what the thesis's sampler does when unused): a second
 // run of a frame keyed apart (`pass`) with its spreads multiplied per parameter, the particle
 // counts scaled by one factor (budget), and a proposal for the first layer of every step that
-// widens the diffusion of some particles (FirstLayerProposal).
+// widens the diffusion of some particles (FirstLayerProposal); and coarse to fine
+// (SamplerConfig::coarse_layers): the early layers of each step scored at a coarser level of
+// detail of the evaluator, whose errors only weight the particles of their own layer.
 #pragma once
 
 #include <Eigen/Core>
@@ -123,6 +125,12 @@ struct SamplerConfig {
   WeightFunction merge_weights;         // [weights]: re-weighting after a branch merge
   std::map<std::string, Schedule> schedules;
   std::vector<StageDef> stages;
+  // Coarse to fine (an addition to the thesis; evaluator.h, levels of detail): the first
+  // coarse_layers layers of every step score at the evaluator's level coarse_level, never the
+  // step's last layer (so every step, and with it each merge, the final set and its best
+  // particle, ends with full-detail errors). 0: every layer at full detail.
+  int coarse_layers = 0;
+  int coarse_level = 1;
 
   bool operator==(const SamplerConfig&) const = default;
 };
@@ -152,6 +160,7 @@ struct LayerStats {
   double survival = 0;  // D / N after weighting (Eq. 4.28)
   double min_error = 0, max_error = 0;
   double spread = -1;  // adaptive sets: mean sqrt eigenvalue of the z-scored covariance
+  int level = 0;       // the evaluator's level of detail (SamplerConfig::coarse_layers)
 };
 
 // What runs of the sampler did, added up over the runs it was passed to.
@@ -226,6 +235,8 @@ class Sampler {
   // One APF (Alg. 4.4) over the step's parameters, starting from `input`.
   ParticleSet RunStep(Context& run, const ParticleSet& input, const PlanStep& step, int stage,
                       int sequence, int step_index) const;
+  // Scores `particles` again at full detail (an adaptive step that stopped at a coarse layer).
+  void RescoreFull(Context& run, ParticleSet& particles, const body::PartMask& draw) const;
 
   SamplerConfig config_;
   MotionModel motion_;

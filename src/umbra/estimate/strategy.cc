@@ -466,7 +466,8 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
   RefuseOldKeys(r, root);  // a base file of the older format
   r.CheckKeys(root, "",
               {"strategy", "partitions", "partition", "estimate", "budget", "motion", "weights",
-               "schedule", "stage", "prediction", "mixture", "polish", "restart", "retry"});
+               "schedule", "stage", "prediction", "mixture", "polish", "restart", "retry",
+               "coarse_layers", "coarse_level"});
   StrategyConfig c;
   c.source = source;
   if (const toml::node* n = root.get("strategy")) c.strategy = r.String(*n, "strategy");
@@ -479,6 +480,16 @@ StrategyConfig ParseStrategy(std::string_view text, const std::string& source,
 
   // The thesis's sampler.
   c.sampler = ReadSampler(r, root, base_dir);
+  if (const toml::node* n = root.get("coarse_layers")) {
+    const std::int64_t v = r.Integer(*n, "coarse_layers");
+    if (v < 0 || v > 1000) r.Fail("coarse_layers", n, "expected 0 to 1000 layers");
+    c.sampler.coarse_layers = static_cast<int>(v);
+  }
+  if (const toml::node* n = root.get("coarse_level")) {
+    const std::int64_t v = r.Integer(*n, "coarse_level");
+    if (v < 1 || v > 2) r.Fail("coarse_level", n, "expected 1 (half resolution) or 2 (quarter)");
+    c.sampler.coarse_level = static_cast<int>(v);
+  }
 
   // The additions, each in its own section.
   if (const toml::node* n = root.get("prediction"))
@@ -556,7 +567,10 @@ std::string ToToml(const StrategyConfig& c) {
   o << "strategy = " << Quote(c.strategy) << "\n";
   o << "estimate = " << Quote(sc.estimate == SamplerConfig::Estimate::kMean ? "mean" : "best")
     << "\n";
-  o << "budget = " << c.budget << "\n\n";
+  o << "budget = " << c.budget << "\n";
+  if (sc.coarse_layers != 0) o << "coarse_layers = " << sc.coarse_layers << "\n";
+  if (sc.coarse_level != 1) o << "coarse_level = " << sc.coarse_level << "\n";
+  o << "\n";
   o << "[motion]\ncap_deg = " << Format(sc.cap_deg)
     << "\ntranslation_cap_mm = " << Format(sc.translation_cap_mm) << "\n";
   if (!sc.sigma_scale.empty()) o << "sigma_scale = " << config::InlineTable(sc.sigma_scale) << "\n";

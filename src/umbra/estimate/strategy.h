@@ -16,6 +16,9 @@
 //                                    # tables merge key by key, other keys replace (one level)
 //   budget = 10000                   # optional: scale particle counts (and the additions'
 //                                    # budgets) to about this many evaluations per frame
+//   coarse_layers = 4                # optional, default 0: the first 4 layers of every step
+//                                    # (never its last) score at a coarse level of detail
+//   coarse_level = 1                 # that level: 1 = half resolution, 2 = quarter
 //
 //   The thesis's sampler (sampler.h):
 //   partitions = "partitions.toml"   # relative to the file (or [[partition]] tables inline)

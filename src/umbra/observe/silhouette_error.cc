@@ -1,6 +1,9 @@
 #include "umbra/observe/silhouette_error.h"
 
+#include <algorithm>
+
 #include "umbra/body/kinematics.h"
+#include "umbra/observe/pyramid.h"
 #include "umbra/util/error.h"
 
 namespace umbra::observe {
@@ -10,14 +13,26 @@ struct SilhouetteError::ThreadScratch : umbra::Evaluator::Scratch {
   body::PoseState state;  // caches the last pose: consecutive particles share most parts
   std::vector<render::PartSpanCache> caches;  // per camera: spans of unchanged parts
   std::vector<image::UnionScratch> unions;    // per camera: bit rows for the union count
+  // The same for the coarse levels 1, 2, ... (their images have other sizes).
+  std::vector<std::vector<render::PartSpanCache>> coarse_caches;
+  std::vector<std::vector<image::UnionScratch>> coarse_unions;
   render::RenderScratch render;
   image::RowSpans spans;
 };
 
 SilhouetteError::SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
-                                 const camera::Rig& rig, float detail_tolerance_px)
+                                 const camera::Rig& rig, float detail_tolerance_px, int levels)
     : model_(&model), set_(&set), rig_(&rig), renderer_(model.surface(), detail_tolerance_px) {
+  if (levels < 1 || levels > 1 + kMaxCoarseLevels)
+    throw InputError("silhouette error", "levels",
+                     "expected 1 to " + std::to_string(1 + kMaxCoarseLevels) +
+                         " levels of detail, got " + std::to_string(levels));
   foreground_.resize(rig.size());
+  for (int l = 1; l < levels; ++l) {
+    CoarseLevel level{HalfRig(l == 1 ? rig : coarse_.back().rig), {}};
+    level.foreground.resize(rig.size());
+    coarse_.push_back(std::move(level));
+  }
 }
 
 void SilhouetteError::SetFrame(const std::vector<image::Mask>& foreground,
@@ -41,6 +56,17 @@ void SilhouetteError::SetFrame(const std::vector<image::Mask>& foreground,
       foreground_[c].Build(foreground[c]);
     else
       foreground_[c].Build(foreground[c], blocked[c]);
+    // The coarse levels: each halves the one before (blocked pixels by the same rule).
+    image::Mask f, b;
+    for (size_t l = 0; l < coarse_.size(); ++l) {
+      f = HalfMask(l == 0 ? foreground[c] : f);
+      if (blocked.empty()) {
+        coarse_[l].foreground[c].Build(f);
+      } else {
+        b = HalfMask(l == 0 ? blocked[c] : b);
+        coarse_[l].foreground[c].Build(f, b);
+      }
+    }
   }
 }
 
@@ -57,10 +83,25 @@ double SilhouetteError::Error(const Eigen::VectorXd& pose, const body::PartMask&
     s.unions.resize(rig_->size());
   }
   int64_t error = 0;
+  const int level = std::clamp(scratch.level, 0, Levels() - 1);
+  if (level == 0) {
+    for (size_t c = 0; c < rig_->size(); ++c) {
+      renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans,
+                             /*normalize=*/false);
+      error += image::CountShapeOfUnion(s.spans, foreground_[c], s.unions[c]).Xor();  // Eq. 4.26
+    }
+    return static_cast<double>(error);
+  }
+  if (s.coarse_caches.size() != coarse_.size()) {
+    s.coarse_caches.assign(coarse_.size(), std::vector<render::PartSpanCache>(rig_->size()));
+    s.coarse_unions.assign(coarse_.size(), std::vector<image::UnionScratch>(rig_->size()));
+  }
+  const CoarseLevel& coarse = coarse_[level - 1];
   for (size_t c = 0; c < rig_->size(); ++c) {
-    renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans,
-                           /*normalize=*/false);
-    error += image::CountShapeOfUnion(s.spans, foreground_[c], s.unions[c]).Xor();  // Eq. 4.26
+    renderer_.RenderCached(coarse.rig[c], s.state, parts, s.coarse_caches[level - 1][c], s.render,
+                           &s.spans, /*normalize=*/false);
+    error += image::CountShapeOfUnion(s.spans, coarse.foreground[c], s.coarse_unions[level - 1][c])
+                 .Xor();  // Eq. 4.26 at the coarse level
   }
   return static_cast<double>(error);
 }

@@ -7,6 +7,13 @@
 // It implements umbra::Evaluator (evaluator/evaluator.h), the one interface the estimators know;
 // colour appearance (5.1) and layered environment models (5.2) plug in as further evaluators or
 // terms without changing the estimators.
+//
+// Coarse levels of detail (Evaluator::Levels, Scratch::level): level l >= 1 scores the pose
+// against the observation halved l times (pyramid.h: the cameras at 1 / 2^l of the resolution,
+// each foreground pixel set when at least 2 of the 4 finer pixels it covers are). The renderer's
+// level of detail follows the coarser pixels by itself (a pixel is 2^l times as wide in mm), so
+// a coarse silhouette is drawn with fewer, wider pieces as well as on fewer rows. Its errors are
+// about 4^-l times the full level's and must not be compared with them. Level 0 is unchanged.
 #pragma once
 
 #include <memory>
@@ -29,10 +36,16 @@ class SilhouetteError : public umbra::Evaluator {
   // both at one pixel and at full detail, with 15 % more evaluations per second at one pixel.
   static constexpr float kDefaultDetailTolerancePx = 1.0f;
 
+  // Coarse levels at most (half, quarter resolution).
+  static constexpr int kMaxCoarseLevels = 2;
+
   // `model`, `set` and `rig` must outlive the evaluator. The model silhouette is drawn within
   // `detail_tolerance_px` of the full surface (0 = every slice); InputError when negative.
+  // `levels` (1 .. 1 + kMaxCoarseLevels) counts the levels of detail, the full one included:
+  // 1 = full detail only; 2 adds the half resolution, 3 the quarter (InputError otherwise).
   SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
-                  const camera::Rig& rig, float detail_tolerance_px = kDefaultDetailTolerancePx);
+                  const camera::Rig& rig, float detail_tolerance_px = kDefaultDetailTolerancePx,
+                  int levels = 1);
 
   // The observation of one frame: a foreground mask per camera (in rig order) and optionally
   // masks of blocked pixels (set = ignored). Throws InputError when a count or size differs
@@ -41,6 +54,7 @@ class SilhouetteError : public umbra::Evaluator {
                 const std::vector<image::Mask>& blocked = {});
 
   std::unique_ptr<Scratch> NewScratch() const override;
+  int Levels() const override { return 1 + static_cast<int>(coarse_.size()); }
   double Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
                Scratch& scratch) const override;
 
@@ -50,6 +64,8 @@ class SilhouetteError : public umbra::Evaluator {
   image::RowSpans Render(const Eigen::VectorXd& pose, int c) const;
 
   const camera::Rig& rig() const { return *rig_; }
+  // The cameras of a level (0: rig()); 0 <= level < Levels().
+  const camera::Rig& rig(int level) const { return level == 0 ? *rig_ : coarse_[level - 1].rig; }
 
  private:
   struct ThreadScratch;
@@ -58,6 +74,12 @@ class SilhouetteError : public umbra::Evaluator {
   const camera::Rig* rig_;
   render::SilhouetteRenderer renderer_;
   std::vector<image::ForegroundIndex> foreground_;
+  // Levels 1, 2, ...: the halved cameras and the foreground indices of the halved masks.
+  struct CoarseLevel {
+    camera::Rig rig;
+    std::vector<image::ForegroundIndex> foreground;
+  };
+  std::vector<CoarseLevel> coarse_;
 };
 
 }  // namespace umbra::observe

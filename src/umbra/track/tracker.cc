@@ -85,6 +85,7 @@ nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& o, in
   j["thesis_only"] = o.thesis_only;
   j["detail_px"] = o.detail_px;
   j["segmentation"] = o.segmentation;
+  if (o.coarse_layers >= 0) j["coarse_layers"] = o.coarse_layers;
   if (!o.motion_model.empty()) {
     j["motion_model"] = o.motion_model;
     j["learn"] = o.learn;
@@ -148,6 +149,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   auto estimator_options = estimate::EstimatorOptions{};
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
+  if (options.coarse_layers >= 0) estimator_options.coarse_layers = options.coarse_layers;
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
 
   // The self-trained motion model (Alg. 6.1): the graph, and the reduced steps as estimators of
@@ -270,7 +272,8 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
                                                     options.threads);
   const body::BodyModel model(motion.shape);
-  observe::SilhouetteError evaluator(model, set, rig, options.detail_px);
+  observe::SilhouetteError evaluator(model, set, rig, options.detail_px,
+                                     1 + estimator->CoarseLevel());
   io::JointTrackWriter joints(out / "joints.csv", io::UmbraJointNames(), /*append=*/true);
   io::FrameStatsWriter stats(out / "stats.csv", /*append=*/true);
   io::EstimateLogWriter estimates(out / "estimates.bin", set.size(), /*append=*/true);

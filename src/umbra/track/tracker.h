@@ -84,6 +84,10 @@ struct TrackOptions {
   bool appearance = false;
   bool layers = false;
   std::vector<std::string> subjects;
+  // Coarse to fine (estimate::EstimatorOptions::coarse_layers): the first N layers of every
+  // annealing step at a coarse level of detail; < 0: the strategy's (coarse_layers, default 0).
+  // Recorded in run.json only when set, so runs from before it still resume.
+  int coarse_layers = -1;
 };
 
 struct FrameReport {
