@@ -23,5 +23,5 @@ umbra_add_module(estimate
 
 umbra_add_test(umbra_estimate_test
   SOURCES weights_test.cc local_search_test.cc motion_model_test.cc partitions_test.cc strategy_test.cc
-    sections_test.cc sampler_test.cc estimator_test.cc estimate_badarg_test.cc
+    sections_test.cc sampler_test.cc estimator_test.cc estimate_badarg_test.cc coarse_test.cc
   DEPS umbra::estimate umbra_testing_doubles TBB::tbb GTest::gmock tomlplusplus::tomlplusplus)

@@ -22,7 +22,12 @@ struct SilhouetteError::ThreadScratch : umbra::Evaluator::Scratch {
 
 SilhouetteError::SilhouetteError(const body::BodyModel& model, const body::ParameterSet& set,
                                  const camera::Rig& rig, float detail_tolerance_px, int levels)
-    : model_(&model), set_(&set), rig_(&rig), renderer_(model.surface(), detail_tolerance_px) {
+    : model_(&model),
+      set_(&set),
+      rig_(&rig),
+      renderer_(model.surface(), detail_tolerance_px),
+      coarse_renderer_(model.surface(), std::max(detail_tolerance_px, kCoarseDetailTolerancePx),
+                       kCoarseMinRingVertices) {
   if (levels < 1 || levels > 1 + kMaxCoarseLevels)
     throw InputError("silhouette error", "levels",
                      "expected 1 to " + std::to_string(1 + kMaxCoarseLevels) +
@@ -98,8 +103,8 @@ double SilhouetteError::Error(const Eigen::VectorXd& pose, const body::PartMask&
   }
   const CoarseLevel& coarse = coarse_[level - 1];
   for (size_t c = 0; c < rig_->size(); ++c) {
-    renderer_.RenderCached(coarse.rig[c], s.state, parts, s.coarse_caches[level - 1][c], s.render,
-                           &s.spans, /*normalize=*/false);
+    coarse_renderer_.RenderCached(coarse.rig[c], s.state, parts, s.coarse_caches[level - 1][c],
+                                  s.render, &s.spans, /*normalize=*/false);
     error += image::CountShapeOfUnion(s.spans, coarse.foreground[c], s.coarse_unions[level - 1][c])
                  .Xor();  // Eq. 4.26 at the coarse level
   }
@@ -118,10 +123,12 @@ std::vector<int64_t> SilhouetteError::CameraErrors(const Eigen::VectorXd& pose) 
   return errors;
 }
 
-image::RowSpans SilhouetteError::Render(const Eigen::VectorXd& pose, int c) const {
+image::RowSpans SilhouetteError::Render(const Eigen::VectorXd& pose, int c, int level) const {
+  UMBRA_CHECK(level >= 0 && level < Levels(), "no such level of detail");
   ThreadScratch s(*model_);
   s.state.Update(set_->ToAngles(pose));
-  renderer_.Render((*rig_)[c], s.state.WorldVertices(), body::PartMask().set(), s.render, &s.spans);
+  (level == 0 ? renderer_ : coarse_renderer_)
+      .Render(rig(level)[c], s.state.WorldVertices(), body::PartMask().set(), s.render, &s.spans);
   return s.spans;
 }
 

@@ -38,6 +38,13 @@ class SilhouetteError : public umbra::Evaluator {
 
   // Coarse levels at most (half, quarter resolution).
   static constexpr int kMaxCoarseLevels = 2;
+  // The coarse levels draw with a larger tolerance (at least this many of their own pixels)
+  // and rings of at least this many vertices (render/silhouette.h): measured with
+  // bench/bench_evaluate.cc, 384x288, one thread, half resolution: 18,200 evaluations/s with
+  // the full renderer, 19,800 with rings of >= 6 vertices, 25,900 with >= 4, 32,500 with >= 4
+  // and 2 px (full detail: 13,200). Only the early annealing layers see them.
+  static constexpr float kCoarseDetailTolerancePx = 2.0f;
+  static constexpr int kCoarseMinRingVertices = 4;
 
   // `model`, `set` and `rig` must outlive the evaluator. The model silhouette is drawn within
   // `detail_tolerance_px` of the full surface (0 = every slice); InputError when negative.
@@ -60,8 +67,9 @@ class SilhouetteError : public umbra::Evaluator {
 
   // The per-camera XOR counts of a pose (all parts), for diagnostics and overlays.
   std::vector<int64_t> CameraErrors(const Eigen::VectorXd& pose) const;
-  // Renders the model silhouette of `pose` in camera `c` (all parts).
-  image::RowSpans Render(const Eigen::VectorXd& pose, int c) const;
+  // Renders the model silhouette of `pose` in camera `c` (all parts) at a level of detail
+  // (0 <= level < Levels()).
+  image::RowSpans Render(const Eigen::VectorXd& pose, int c, int level = 0) const;
 
   const camera::Rig& rig() const { return *rig_; }
   // The cameras of a level (0: rig()); 0 <= level < Levels().
@@ -73,6 +81,7 @@ class SilhouetteError : public umbra::Evaluator {
   const body::ParameterSet* set_;
   const camera::Rig* rig_;
   render::SilhouetteRenderer renderer_;
+  render::SilhouetteRenderer coarse_renderer_;  // the coarse levels' (decimated rings)
   std::vector<image::ForegroundIndex> foreground_;
   // Levels 1, 2, ...: the halved cameras and the foreground indices of the halved masks.
   struct CoarseLevel {

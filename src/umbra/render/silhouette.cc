@@ -154,6 +154,25 @@ SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceMesh& mesh, float tole
     for (float mm = 1.0f; mm <= 128.0f; mm *= 2.0f) AddLevel(mesh, mm);
 }
 
+SilhouetteRenderer::SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px,
+                                       int min_ring_vertices)
+    : SilhouetteRenderer(mesh, tolerance_px) {
+  if (min_ring_vertices < 0 || min_ring_vertices == 1 || min_ring_vertices == 2)
+    throw InputError("renderer", "min_ring_vertices",
+                     "expected 0 (all) or at least 3 vertices per ring, got " +
+                         std::to_string(min_ring_vertices));
+  if (min_ring_vertices == 0) return;
+  run_step_.assign(runs_.size(), 1);
+  for (size_t r = 0; r < runs_.size(); ++r) {
+    const int n = runs_[r].num_vertices;
+    for (int step = n / min_ring_vertices; step > 1; --step)
+      if (n % step == 0) {
+        run_step_[r] = step;
+        break;
+      }
+  }
+}
+
 void SilhouetteRenderer::BuildRuns(const body::SurfaceTemplate& layout) {
   const auto& vertex_slice = layout.vertex_slice();
   Level full{0.0f, {}, {}};
@@ -463,6 +482,15 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
                                     RenderScratch& scratch, image::RowSpans* out) const {
   const auto [first_run, end_run] = part_runs_[part];
   if (first_run == end_run) return;
+  if (!run_step_.empty()) {  // a decimated renderer
+    const float nearest = ProjectDecimated(camera, world_vertices, part, scratch);
+    DrawPieces(
+        levels_[levels_.size() == 1
+                    ? 0
+                    : LevelAt(nearest / static_cast<float>(std::max(camera.fx(), camera.fy())))],
+        part, scratch, out);
+    return;
+  }
   const int v0 = runs_[first_run].first_vertex;
   const int v1 = runs_[end_run - 1].first_vertex + runs_[end_run - 1].num_vertices;
   const size_t n = world_vertices.size();
@@ -503,6 +531,12 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
       levels_[levels_.size() == 1
                   ? 0
                   : LevelAt(nearest / static_cast<float>(std::max(camera.fx(), camera.fy())))];
+  DrawPieces(level, part, scratch, out);
+}
+
+void SilhouetteRenderer::DrawPieces(const Level& level, int part, RenderScratch& scratch,
+                                    image::RowSpans* out) const {
+  const int first_run = part_runs_[part].first;
   for (int i = level.part_pieces[part].first; i < level.part_pieces[part].second; ++i) {
     const Piece& piece = level.pieces[i];
     ProjectedRunInfo a = scratch.runs[piece.run_a - first_run];
@@ -522,6 +556,46 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
     FillConvexPolygon(scratch.poly.data(), static_cast<int>(scratch.poly.size()), scratch.crossings,
                       out);
   }
+}
+
+float SilhouetteRenderer::ProjectDecimated(const camera::Camera& camera,
+                                           const std::vector<Eigen::Vector3f>& world_vertices,
+                                           int part, RenderScratch& scratch) const {
+  const auto [first_run, end_run] = part_runs_[part];
+  scratch.kept.clear();
+  for (int r = first_run; r < end_run; ++r)
+    for (int k = 0; k < runs_[r].num_vertices; k += run_step_[r])
+      scratch.kept.push_back(world_vertices[runs_[r].first_vertex + k]);
+  const size_t n = scratch.kept.size();
+  if (scratch.uv.size() < n) {
+    scratch.uv.resize(n);
+    scratch.depth.resize(n);
+  }
+  camera.ProjectMany(scratch.kept[0].data(), static_cast<int>(n),
+                     reinterpret_cast<float*>(scratch.uv.data()), scratch.depth.data());
+  float nearest = std::numeric_limits<float>::max();
+  if (scratch.runs.size() < static_cast<size_t>(end_run - first_run))
+    scratch.runs.resize(end_run - first_run);
+  int offset = 0;
+  for (int r = first_run; r < end_run; ++r) {
+    const Point2* p = scratch.uv.data() + offset;
+    const float* depth = scratch.depth.data() + offset;
+    const int m = (runs_[r].num_vertices + run_step_[r] - 1) / run_step_[r];
+    offset += m;
+    float area = 0, sx = 0, sy = 0;
+    bool visible = true;
+    for (int k = 0; k < m; ++k) {
+      const int q = k + 1 < m ? k + 1 : 0;
+      area += p[k].x * p[q].y - p[q].x * p[k].y;
+      sx += p[k].x;
+      sy += p[k].y;
+      visible &= depth[k] > kNearMm;
+      nearest = std::min(nearest, depth[k]);
+    }
+    const float inv = 1.0f / static_cast<float>(m);
+    scratch.runs[r - first_run] = {p, m, area >= 0, visible, sx * inv, sy * inv};
+  }
+  return nearest;
 }
 
 void SilhouetteRenderer::Render(const camera::Camera& camera,

@@ -48,6 +48,7 @@ struct RenderScratch {
   std::array<std::vector<Point2>, 2> capped;  // its end rings' hulls with their caps
   std::vector<float> crossings;               // its edges and their crossings per row
   std::vector<Eigen::Vector2f> points, hull;  // general hull (one run inside the other)
+  std::vector<Eigen::Vector3f> kept;          // a decimated renderer's kept vertices
 };
 
 // The spans of every part of the last pose rendered into one camera, keyed by the PoseState's
@@ -66,6 +67,12 @@ class SilhouetteRenderer {
   // Draws `mesh` (a subject's surface) with the level of detail of `tolerance_px` (see the file
   // comment; 0 = every slice). Throws InputError when the tolerance is negative or not finite.
   SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px);
+  // The same drawing every ring with only some of its vertices, for coarse levels of detail:
+  // every s-th, the largest s that divides the ring's size and leaves at least
+  // `min_ring_vertices` (a regular 16-gon becomes an 8-gon at 8: its outline moves inwards by
+  // at most 1 - cos(22.5 deg), 8 % of the radius). Only the kept vertices are projected. 0 keeps
+  // every vertex (the constructor above). InputError for a negative count, or 1 or 2.
+  SilhouetteRenderer(const body::SurfaceMesh& mesh, float tolerance_px, int min_ring_vertices);
 
   // Renders the parts in `parts` of the posed surface `world_vertices` (PoseState::WorldVertices)
   // into `out`, which is reset to the camera's image size and normalized on return (unless
@@ -126,10 +133,17 @@ class SilhouetteRenderer {
   // Projects and rasterises one part into `out` (not normalized).
   void RenderPart(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
                   int part, RenderScratch& scratch, image::RowSpans* out) const;
+  // Projects the kept vertices of a decimated renderer's part (run_step_) into scratch.runs;
+  // returns the nearest depth.
+  float ProjectDecimated(const camera::Camera& camera, const std::vector<Eigen::Vector3f>& vertices,
+                         int part, RenderScratch& scratch) const;
+  // Rasterises the pieces of one level of a part from the projected runs in scratch.runs.
+  void DrawPieces(const Level& level, int part, RenderScratch& scratch, image::RowSpans* out) const;
   std::vector<Run> runs_;
   std::array<std::pair<int, int>, body::kNumParts> part_runs_{};  // [first, end) into runs_
   std::vector<Level> levels_;  // finest first; levels_[0] draws every ring
   float tolerance_px_ = 0;
+  std::vector<int> run_step_;  // per run: every how many vertices are drawn; empty: all
 };
 
 // Fills the convex polygon `hull` (counter-clockwise or clockwise) into `out`: the pixels whose
