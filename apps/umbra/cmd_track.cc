@@ -74,6 +74,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                 "default on)");
   cmd->add_flag("--resume", args->options.resume,
                 "Continue an interrupted run from its last finished frame");
+  cmd->add_flag("--offline", args->options.offline,
+                "Two passes over the finished recording: forward, then backward from the last "
+                "frame; per frame the estimate that explains the silhouettes better, seams "
+                "smoothed (out/forward/, out/backward/, offline.csv; docs/tracking.md)");
   cmd->add_flag("--overlays", args->options.overlays,
                 "Draw the estimate over the tracking cameras' images as the run goes "
                 "(overlays/<camera>/<frame>.png, a video per camera and contact_sheet.png)");
@@ -156,6 +160,13 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
           summary.frames, summary.resumed_frames, summary.seconds,
           tracked > 0 ? summary.seconds / tracked : 0.0,
           static_cast<long long>(summary.evaluations), summary.restarts, summary.retries);
+      if (summary.offline)
+        std::printf(
+            "offline: %d of %d frames from the backward pass, which restarted from the forward "
+            "estimate before %d frames; %d frames beyond the velocity limits (%d before "
+            "smoothing); per frame: %s/offline.csv\n",
+            summary.backward_frames, summary.frames, summary.reseeded,
+            summary.velocity_violations, summary.velocity_violations_merged, summary.out.c_str());
       if (summary.motion_model)
         std::printf(
             "motion model: %d frames known, %d without motion, %d unknown; the graph "

@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
@@ -111,7 +113,7 @@ void EstimateLogWriter::Write(const EstimateRecord& r) {
 }
 
 std::vector<EstimateRecord> ReadEstimateLog(const std::filesystem::path& path, int dim,
-                                            int first_frame, int last_frame) {
+                                            int first_frame, int last_frame, bool backward) {
   if (!std::filesystem::exists(path)) throw InputError(path.string(), "", "missing; cannot resume");
   const std::string bytes = ReadWholeFile(path);
   const size_t header = 8 + sizeof(std::int32_t);
@@ -124,12 +126,13 @@ std::vector<EstimateRecord> ReadEstimateLog(const std::filesystem::path& path, i
                      "holds poses of " + std::to_string(file_dim) + " parameters, the run's set " +
                          std::to_string(dim) + "; cannot resume");
   const size_t record = sizeof(std::int32_t) + sizeof(double) * (1 + static_cast<size_t>(dim));
-  const int wanted = last_frame - first_frame + 1;
+  const int step = backward ? -1 : 1;
+  const int wanted = (last_frame - first_frame) * step + 1;
   std::vector<EstimateRecord> records;
   const char* p = bytes.data() + header;
   for (int k = 0; k < wanted; ++k, p += record) {
     if (header + (k + 1) * record > bytes.size())
-      throw InputError(path.string(), "frame " + std::to_string(first_frame + k),
+      throw InputError(path.string(), "frame " + std::to_string(first_frame + step * k),
                        "missing (the log ends before the checkpoint's frame " +
                            std::to_string(last_frame) + "); cannot resume");
     EstimateRecord r;
@@ -137,10 +140,10 @@ std::vector<EstimateRecord> ReadEstimateLog(const std::filesystem::path& path, i
     std::memcpy(&r.error, p + sizeof(std::int32_t), sizeof(double));
     r.pose.resize(dim);
     std::memcpy(r.pose.data(), p + sizeof(std::int32_t) + sizeof(double), sizeof(double) * dim);
-    if (r.frame != first_frame + k)
+    if (r.frame != first_frame + step * k)
       throw InputError(path.string(), "record " + std::to_string(k),
                        "holds frame " + std::to_string(r.frame) + " where frame " +
-                           std::to_string(first_frame + k) + " belongs; cannot resume");
+                           std::to_string(first_frame + step * k) + " belongs; cannot resume");
     records.push_back(std::move(r));
   }
   const size_t keep = header + static_cast<size_t>(wanted) * record;
@@ -186,7 +189,53 @@ void FrameStatsWriter::Write(const FrameStats& stats) {
   if (!out_) throw InputError(path_.string(), "", "cannot be written (disk full?)");
 }
 
-void TruncateFrameCsv(const std::filesystem::path& path, int last_frame) {
+std::vector<FrameStats> ReadFrameStats(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path.string(), "", "cannot be read");
+  std::string line;
+  if (!std::getline(in, line) || (line != FrameStatsHeader() && line != FrameStatsHeader(true)))
+    throw InputError(path.string(), "line 1", "expected the header '" + FrameStatsHeader() + "'");
+  const bool with_case = line == FrameStatsHeader(true);
+  const int fields = CountFields(line);
+  std::vector<FrameStats> rows;
+  for (int number = 2; std::getline(in, line); ++number) {
+    const std::string where = "line " + std::to_string(number);
+    if (CountFields(line) != fields)
+      throw InputError(path.string(), where,
+                       "expected " + std::to_string(fields) + " comma-separated fields");
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+    if (static_cast<int>(f.size()) < fields) f.resize(fields);  // an empty last field
+    auto number_of = [&](int i, auto& value) {
+      const char* b = f[i].data();
+      const char* e = b + f[i].size();
+      const auto [end, ec] = std::from_chars(b, e, value);
+      if (ec != std::errc() || end != e || b == e)
+        throw InputError(path.string(), where,
+                         "field " + std::to_string(i + 1) + " '" + f[i] + "' is not a number");
+    };
+    FrameStats s;
+    int retried = 0;
+    long long evaluations = 0;
+    number_of(0, s.frame);
+    number_of(1, evaluations);
+    number_of(2, s.seconds);
+    number_of(3, s.survival);
+    number_of(4, s.best_error);
+    number_of(5, s.layers);
+    number_of(6, s.restarts);
+    number_of(7, s.estimate_error);
+    number_of(8, retried);
+    s.evaluations = evaluations;
+    s.retried = retried != 0;
+    if (with_case) s.motion_case = f[9];
+    rows.push_back(std::move(s));
+  }
+  return rows;
+}
+
+void TruncateFrameCsv(const std::filesystem::path& path, int last_frame, bool backward) {
   std::ifstream in(path);
   if (!in) throw InputError(path.string(), "", "missing; cannot resume");
   std::string line, kept;
@@ -201,7 +250,7 @@ void TruncateFrameCsv(const std::filesystem::path& path, int last_frame) {
     const auto [end, ec] = std::from_chars(line.data(), line.data() + line.size(), frame);
     const bool whole_row =
         ec == std::errc() && end != line.data() && *end == ',' && CountFields(line) == fields;
-    if (whole_row && frame <= last_frame) kept += line + "\n";
+    if (whole_row && (backward ? frame >= last_frame : frame <= last_frame)) kept += line + "\n";
   }
   in.close();
   WriteFileAtomically(path, kept);

@@ -74,8 +74,11 @@ class EstimateLogWriter {
 // The records of frames first_frame..last_frame, which the log must hold contiguously, and
 // truncates the file after them (a kill may have left a later or torn record). Throws
 // InputError(path) when the file is missing, of another dim, or lacks one of those frames.
+// A log written backwards (the offline mode's second pass) runs from first_frame down to
+// last_frame (first_frame >= last_frame).
 std::vector<EstimateRecord> ReadEstimateLog(const std::filesystem::path& path, int dim,
-                                            int first_frame, int last_frame);
+                                            int first_frame, int last_frame,
+                                            bool backward = false);
 
 // --- stats.csv
 
@@ -112,9 +115,16 @@ class FrameStatsWriter {
   std::ofstream out_;
 };
 
+// The rows of a stats.csv in file order. Throws InputError(path, "line N") for a missing file, a
+// header that is not FrameStatsHeader (with or without motion_case) or a row that is not whole
+// (TruncateFrameCsv drops torn rows first when a run resumes).
+std::vector<FrameStats> ReadFrameStats(const std::filesystem::path& path);
+
 // Keeps a per-frame CSV's header and the whole rows of frames <= last_frame (rows whose first
 // field is a frame number and that have as many fields as the header), rewritten atomically:
 // a resume continues after exactly the checkpoint's frame, even when a kill tore the last row.
-void TruncateFrameCsv(const std::filesystem::path& path, int last_frame);
+// `backward`: the file was written from the last frame down, and the rows of frames >=
+// last_frame are kept.
+void TruncateFrameCsv(const std::filesystem::path& path, int last_frame, bool backward = false);
 
 }  // namespace umbra::io

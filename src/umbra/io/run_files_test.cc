@@ -71,6 +71,28 @@ TEST(EstimateLog, RoundTripsAndDropsWhatFollowsTheCheckpoint) {
   EXPECT_EQ(ReadEstimateLog(path, 2, 10, 13).back().error, 1.0);
 }
 
+TEST(EstimateLog, BackwardLogRunsFromTheLastFrameDown) {
+  // The offline mode's second pass writes frames 14, 13, ... 10.
+  const auto dir = testing::ScratchDir("estimate_log_backward");
+  const auto path = dir / "estimates.bin";
+  {
+    EstimateLogWriter log(path, 2, /*append=*/false);
+    for (int f = 14; f >= 10; --f)
+      log.Write({.frame = f, .error = 0.5 * f, .pose = Eigen::Vector2d(f, 0)});
+  }
+  const std::vector<EstimateRecord> r = ReadEstimateLog(path, 2, 14, 12, /*backward=*/true);
+  ASSERT_EQ(r.size(), 3u);
+  EXPECT_EQ(r[0].frame, 14);
+  EXPECT_EQ(r[2].frame, 12);
+  EXPECT_EQ(r[2].error, 6.0);
+  // Frames 11 and 10 came after the checkpoint's frame 12 and are gone.
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadEstimateLog(path, 2, 14, 11, true); }),
+              HasSubstr("ends before the checkpoint's frame 11"));
+  // Read forwards, the first record is in the wrong place.
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadEstimateLog(path, 2, 12, 14); }),
+              HasSubstr("holds frame 14 where frame 12 belongs"));
+}
+
 TEST(EstimateLogBadArg, MissingFramesOtherDimOrForeignFile) {
   const auto dir = testing::ScratchDir("estimate_log_bad");
   const auto path = dir / "estimates.bin";
@@ -130,6 +152,51 @@ TEST(TruncateFrameCsv, KeepsWholeRowsUpToTheFrameAndDropsATornRow) {
   std::ofstream(path) << "frame,a,b\n10,1,2\n1";
   TruncateFrameCsv(path, 99);
   EXPECT_EQ(ReadWholeFile(path), "frame,a,b\n10,1,2\n");
+}
+
+TEST(TruncateFrameCsv, BackwardKeepsTheRowsDownToTheFrame) {
+  const auto dir = testing::ScratchDir("truncate_csv_backward");
+  const auto path = dir / "stats.csv";
+  std::ofstream(path) << "frame,a,b\n13,1,2\n12,3,4\n11,5,6\n10,7";  // 10 torn by a kill
+  TruncateFrameCsv(path, 12, /*backward=*/true);
+  EXPECT_EQ(ReadWholeFile(path), "frame,a,b\n13,1,2\n12,3,4\n");
+}
+
+TEST(FrameStats, ReadBackWhatWasWritten) {
+  const auto dir = testing::ScratchDir("read_stats");
+  const auto path = dir / "stats.csv";
+  {
+    FrameStatsWriter w(path, /*append=*/false);
+    w.Write({.frame = 3, .evaluations = 31000, .seconds = 0.5, .estimate_error = 812.0});
+    w.Write({.frame = 4, .evaluations = 12, .layers = 10, .retried = true});
+  }
+  const std::vector<FrameStats> rows = ReadFrameStats(path);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].frame, 3);
+  EXPECT_EQ(rows[0].evaluations, 31000);
+  EXPECT_EQ(rows[0].seconds, 0.5);
+  EXPECT_EQ(rows[0].estimate_error, 812.0);
+  EXPECT_EQ(rows[1].layers, 10);
+  EXPECT_TRUE(rows[1].retried);
+  {
+    FrameStatsWriter w(path, /*append=*/false, /*motion_case=*/true);
+    w.Write({.frame = 3, .motion_case = "known"});
+  }
+  EXPECT_EQ(ReadFrameStats(path).at(0).motion_case, "known");
+}
+
+TEST(FrameStatsBadArg, ForeignHeaderOrRowNamesTheLine) {
+  const auto dir = testing::ScratchDir("read_stats_bad");
+  const auto path = dir / "stats.csv";
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadFrameStats(path); }), HasSubstr("cannot be read"));
+  std::ofstream(path) << "frame,a\n";
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadFrameStats(path); }), HasSubstr("line 1"));
+  std::ofstream(path) << FrameStatsHeader() << "\n1,2,3,4,5,6,7,8,9\n1,2,x,4,5,6,7,8,9\n";
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadFrameStats(path); }),
+              HasSubstr("line 3: field 3 'x' is not a number"));
+  std::ofstream(path) << FrameStatsHeader() << "\n1,2,3\n";
+  EXPECT_THAT(testing::InputErrorOf([&] { ReadFrameStats(path); }),
+              HasSubstr("line 2: expected 9 comma-separated fields"));
 }
 
 TEST(RunSettings, RoundTripAndMismatchNamesTheKey) {

@@ -159,16 +159,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   std::unique_ptr<io::FrameSource> images =
       colour_images ? io::OpenFrameSource(capture, io::CaptureStream::kImages) : nullptr;
 
-  const int start = options.start < 0 ? capture.first_frame : options.start;
-  const int end_of_capture = capture.first_frame + capture.frame_count;
-  if (start < capture.first_frame || start >= end_of_capture)
-    throw InputError("--start", "",
-                     "frame " + std::to_string(start) + " is outside the capture's frames " +
-                         std::to_string(capture.first_frame) + ".." +
-                         std::to_string(end_of_capture - 1));
-  const int count = options.frames < 0 ? end_of_capture - start
-                                       : std::min(options.frames, end_of_capture - start);
-  if (count <= 0) throw InputError("--frames", "", "expected at least one frame");
+  const auto [start, count] = ResolveFrameRange(capture, options);
   estimate::EstimatorOptions estimator_options;
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;

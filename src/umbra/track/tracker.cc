@@ -3,6 +3,7 @@
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -25,6 +26,7 @@
 #include "umbra/learn/prediction.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/observe/silhouette_error.h"
+#include "umbra/track/offline.h"
 #include "umbra/track/scene_tracker.h"
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
@@ -95,26 +97,59 @@ nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& o, in
   return j;
 }
 
+FrameRange ResolveFrameRange(const io::Capture& capture, const TrackOptions& options) {
+  const int start = options.start < 0 ? capture.first_frame : options.start;
+  const int end_of_capture = capture.first_frame + capture.frame_count;
+  if (start < capture.first_frame || start >= end_of_capture)
+    throw InputError("--start", "",
+                     "frame " + std::to_string(start) + " is outside the capture's frames " +
+                         std::to_string(capture.first_frame) + ".." +
+                         std::to_string(end_of_capture - 1));
+  const int count = options.frames < 0 ? end_of_capture - start
+                                       : std::min(options.frames, end_of_capture - start);
+  if (count <= 0) throw InputError("--frames", "", "expected at least one frame");
+  return {start, count};
+}
+
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress) {
   // Several people, the colour term or the environment layers: the scene tracker (chapter 5).
-  if (UsesSceneTracker(capture, options)) return TrackScene(capture, out, options, progress);
+  if (UsesSceneTracker(capture, options)) {
+    if (options.offline)
+      throw InputError("--offline", "",
+                       "works for one person without --appearance or --layers so far");
+    return TrackScene(capture, out, options, progress);
+  }
+  if (options.offline) return TrackOffline(capture, out, options, progress);
+  return TrackPass(capture, out, options, PassOptions{}, progress);
+}
+
+TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
+                       const PassOptions& pass,
+                       const std::function<void(const FrameReport&)>& progress) {
   // --- Everything that can be refused is checked before any work starts.
   // A subject without an initial pose or shape is initialised first (TrackOptions::initialize).
+  const bool given_start = pass.initial_pose.has_value();
+  UMBRA_CHECK(given_start == pass.shape.has_value(), "TrackPass: a start pose needs a shape");
   const bool initialize =
-      options.initialize && (capture.subjects.empty() || capture.subjects[0].initial_set.empty() ||
-                             !capture.subjects[0].shape);
+      !given_start && options.initialize &&
+      (capture.subjects.empty() || capture.subjects[0].initial_set.empty() ||
+       !capture.subjects[0].shape);
   io::ValidateOptions validate;
   validate.cameras = options.cameras;
-  validate.require_initial_pose = !initialize;
+  validate.require_initial_pose = !initialize && !given_start;
   io::ValidateCapture(capture, validate);
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
-  if (!initialize && (capture.subjects.empty() || !capture.subjects[0].shape))
+  if (!initialize && !given_start && (capture.subjects.empty() || !capture.subjects[0].shape))
     throw InputError(capture.Resolve("capture.toml").string(), "key subjects",
                      "no subject shape to track");
   Eigen::VectorXd pose;
   body::Shape shape;
-  if (!initialize) {
+  if (given_start) {
+    UMBRA_CHECK(pass.initial_pose->size() == set.size(), "TrackPass: start pose of another set");
+    pose = *pass.initial_pose;
+    shape = *pass.shape;
+  } else if (!initialize) {
     const io::CaptureSubject& subject = capture.subjects[0];
     const body::ParameterSet& initial_set =
         body::ParameterSet::Get(subject.initial_set, "subjects.initial_pose.set");
@@ -136,16 +171,15 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   // here, before any tracking).
   observe::ForegroundSource foreground(capture, camera_index, options.segmentation);
 
-  const int start = options.start < 0 ? capture.first_frame : options.start;
-  const int end_of_capture = capture.first_frame + capture.frame_count;
-  if (start < capture.first_frame || start >= end_of_capture)
-    throw InputError("--start", "",
-                     "frame " + std::to_string(start) + " is outside the capture's frames " +
-                         std::to_string(capture.first_frame) + ".." +
-                         std::to_string(end_of_capture - 1));
-  const int count = options.frames < 0 ? end_of_capture - start
-                                       : std::min(options.frames, end_of_capture - start);
-  if (count <= 0) throw InputError("--frames", "", "expected at least one frame");
+  const auto [start, count] = ResolveFrameRange(capture, options);
+  // The frames in the order this pass runs them, and the last one (the checkpoint's frame after
+  // the whole pass).
+  const bool backward = pass.backward;
+  auto frame_at = [&](int k) { return backward ? start + count - 1 - k : start + k; };
+  const bool reseeding = !pass.reference_errors.empty();
+  UMBRA_CHECK(!reseeding || (static_cast<int>(pass.reference_errors.size()) == count &&
+                             static_cast<int>(pass.reference_poses.size()) == count),
+              "TrackPass: the reference must hold every frame of the run");
   auto estimator_options = estimate::EstimatorOptions{};
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
@@ -185,6 +219,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   fs::create_directories(out);
   Json settings = RunSettings(capture, options, start, count, names);
   if (initialize) settings["initialize"] = true;  // only then, so older runs still resume
+  if (backward) settings["pass"] = "backward";
   TrackSummary summary;
   if (initialize) {
     // The initialisation of an earlier, interrupted run is kept: the checkpoint's particles were
@@ -226,7 +261,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   motion.fps = capture.fps;
   motion.first_frame = start;
   motion.shape = shape;
-  int next = start;
+  int done = 0;  // frames of this pass finished (frame_at(done) is the next)
   std::vector<double> errors;  // FrameResult::estimate_error per finished frame
   summary.out = out;
   if (options.resume && fs::exists(out / "checkpoint.bin")) {
@@ -234,19 +269,19 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     const io::Checkpoint c = io::ReadCheckpoint(out / "checkpoint.bin");
     if (c.states.rows() != set.size())
       throw InputError((out / "checkpoint.bin").string(), "", "dimension does not match the set");
-    const int finished = c.frame - start + 1;
+    const int finished = backward ? start + count - c.frame : c.frame - start + 1;
     if (finished <= 0 || finished > count)
       throw InputError((out / "checkpoint.bin").string(), "",
                        "holds frame " + std::to_string(c.frame) + ", outside the run's frames " +
                            std::to_string(start) + ".." + std::to_string(start + count - 1) +
                            "; cannot resume");
     for (io::EstimateRecord& r :
-         io::ReadEstimateLog(out / "estimates.bin", set.size(), start, c.frame)) {
+         io::ReadEstimateLog(out / "estimates.bin", set.size(), frame_at(0), c.frame, backward)) {
       motion.poses.push_back(std::move(r.pose));
       errors.push_back(r.error);
     }
-    io::TruncateFrameCsv(out / "joints.csv", c.frame);
-    io::TruncateFrameCsv(out / "stats.csv", c.frame);
+    io::TruncateFrameCsv(out / "joints.csv", c.frame, backward);
+    io::TruncateFrameCsv(out / "stats.csv", c.frame, backward);
     estimate::ParticleSet particles;
     particles.Resize(static_cast<int>(c.states.rows()), static_cast<int>(c.states.cols()));
     particles.states() = c.states;
@@ -255,7 +290,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     estimator->SetParticles(std::move(particles));
     estimator->SetHistory(motion.poses);  // the velocity prediction's last estimates
     estimator->SetErrorHistory(errors);   // and [retry]'s last errors
-    next = c.frame + 1;
+    done = finished;
     summary.resumed_frames = finished;
   } else {
     io::WriteRunSettings(out / "run.json", settings);
@@ -281,8 +316,16 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
   // motion.json is rewritten whole, so not after every frame of a long recording: every
   // kMotionFileFrames frames and at the end (joints.csv and estimates.bin grow per frame).
   constexpr int kMotionFileFrames = 25;
+  // The motion files run forwards in time, also for a backward pass.
+  auto ascending = [&] {
+    if (!backward) return motion;
+    io::Motion m = motion;
+    std::reverse(m.poses.begin(), m.poses.end());
+    m.first_frame = start + count - static_cast<int>(m.poses.size());
+    return m;
+  };
   auto write_motion = [&] {
-    io::WriteMotion(out / "motion.json.tmp", motion);
+    io::WriteMotion(out / "motion.json.tmp", ascending());
     fs::rename(out / "motion.json.tmp", out / "motion.json");
   };
   // Overlays are a view of the work, never a reason to lose it: any failure to draw them turns
@@ -312,7 +355,9 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     *raw_labels << "\n";
   }
   estimate::Estimator* previous = estimator.get();
-  for (int frame = next; frame < start + count; ++frame) {
+  const int resumed = done;
+  for (; done < count; ++done) {
+    const int frame = frame_at(done);
     const std::vector<image::Mask> masks = foreground.Read(frame);
     evaluator.SetFrame(masks);
     learn::FrameCase frame_case = learn::FrameCase::kUnknown;
@@ -353,6 +398,24 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
         std::vector<double> recent_errors(errors.end() - std::min<size_t>(40, errors.size()),
                                           errors.end());
         step->SetErrorHistory(recent_errors);
+      }
+    }
+    if (reseeding && done > 0) {
+      // The reference explained the frame just finished better: restart from its estimate there
+      // (every lost frame so far was a search failure, so the better-explained pose is the
+      // better start), with its velocity.
+      const int just = frame_at(done - 1) - start;
+      if (pass.reference_errors[just] < errors.back()) {
+        estimator->Initialize(pass.reference_poses[just]);
+        std::vector<Eigen::VectorXd> recent;
+        if (done > 1) recent.push_back(pass.reference_poses[frame_at(done - 2) - start]);
+        recent.push_back(pass.reference_poses[just]);
+        estimator->SetHistory(recent);
+        std::vector<double> recent_errors(errors.end() - std::min<size_t>(40, errors.size()),
+                                          errors.end());
+        recent_errors.back() = pass.reference_errors[just];
+        estimator->SetErrorHistory(recent_errors);
+        ++summary.reseeded;
       }
     }
     estimate::FrameResult r = step->Step(evaluator, frame, options.seed);
@@ -407,7 +470,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
                                                  .states = particles.states(),
                                                  .weights = particles.weights(),
                                                  .errors = particles.errors()});
-    if ((frame - start + 1) % kMotionFileFrames == 0) write_motion();
+    if ((done + 1) % kMotionFileFrames == 0) write_motion();
     if (overlays) {
       try {
         overlays->WriteFrame(frame, r.estimate, &masks);
@@ -420,7 +483,7 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
     summary.evaluations += r.evaluations;
     summary.restarts += r.restarts;
     summary.retries += r.retried ? 1 : 0;
-    if (progress) progress({frame, frame - start + 1, count, r});
+    if (progress) progress({frame, done + 1, count, r});
   }
   summary.frames = count;
   write_motion();
@@ -437,7 +500,8 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
       learn::FrameLabels labels;
       for (const auto& t : learned->graph().tracks()) labels.tracks.push_back(t.name);
       labels.labels.assign(labels.tracks.size(), {});
-      for (int f = 0; f < static_cast<int>(matches.size()); ++f) labels.frames.push_back(next + f);
+      for (int f = 0; f < static_cast<int>(matches.size()); ++f)
+        labels.frames.push_back(frame_at(resumed + f));
       for (size_t t = 0; t < labels.tracks.size(); ++t)
         for (int c : recognizer->Smooth(static_cast<int>(t), matches))
           labels.labels[t].push_back(c < 0 ? std::string(learn::kUnknownLabel)
@@ -446,8 +510,9 @@ TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackO
       summary.labels = true;
     }
   }
-  io::WriteBvh(out / "motion.bvh", io::MotionToBvh(motion));
-  io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(motion), motion.fps);
+  const io::Motion forwards = ascending();
+  io::WriteBvh(out / "motion.bvh", io::MotionToBvh(forwards));
+  io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(forwards), motion.fps);
   if (overlays) {
     try {
       std::vector<int> frames;
@@ -485,6 +550,12 @@ nlohmann::json ToJson(const TrackSummary& s) {
         {"labels", s.labels}};
   }
   if (!s.subjects.empty()) j["subjects"] = s.subjects;
+  if (s.offline)
+    j["offline"] = {{"backward_frames", s.backward_frames},
+                    {"restarted_from_forward", s.reseeded},
+                    {"velocity_violations_merged", s.velocity_violations_merged},
+                    {"velocity_violations", s.velocity_violations},
+                    {"table", (s.out / "offline.csv").string()}};
   return j;
 }
 

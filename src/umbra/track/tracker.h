@@ -28,9 +28,11 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "umbra/body/body_model.h"
 #include "umbra/estimate/estimator.h"
 #include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
@@ -88,6 +90,25 @@ struct TrackOptions {
   // annealing step at a coarse level of detail; < 0: the strategy's (coarse_layers, default 0).
   // Recorded in run.json only when set, so runs from before it still resume.
   int coarse_layers = -1;
+  // Offline mode (track/offline.h, docs/tracking.md): a forward pass, then a backward pass from
+  // the last frame that restarts from the forward estimate wherever that explained the frame
+  // before better; per frame the estimate with the lower silhouette error, smoothed.
+  bool offline = false;
+};
+
+// How one pass of the single-person tracking runs. The default is the plain forward pass; the
+// offline mode's backward pass sets the rest.
+struct PassOptions {
+  bool backward = false;  // frames from the last of the run down to the first
+  // Start from this pose (of the run's parameter set) and shape instead of the capture's
+  // initial pose or the automatic initialisation.
+  std::optional<Eigen::VectorXd> initial_pose;
+  std::optional<body::Shape> shape;
+  // Another pass's estimates and errors of the run's frames (index: frame - start). Before each
+  // frame, when the reference explained the frame this pass has just finished better than this
+  // pass did (a lower silhouette error), the pass restarts from the reference's estimate there.
+  std::vector<Eigen::VectorXd> reference_poses;
+  std::vector<double> reference_errors;
 };
 
 struct FrameReport {
@@ -120,7 +141,24 @@ struct TrackSummary {
   int no_motion_frames = 0, known_frames = 0, unknown_frames = 0;
   int graph_vertices = 0;
   bool labels = false;  // labels.csv written
+  // Passes that had a reference (PassOptions): frames restarted from it.
+  int reseeded = 0;
+  // The offline mode: frames whose estimate came from the backward pass, and frames whose
+  // inter-frame change exceeded the velocity limits (Table 3.4) before and after smoothing.
+  bool offline = false;
+  int backward_frames = 0;
+  int velocity_violations_merged = 0;
+  int velocity_violations = 0;
 };
+
+// The frames of a run: the first (--start; the capture's first when < 0) and how many
+// (--frames; to the end of the capture when < 0). Throws InputError("--start" / "--frames")
+// when they lie outside the capture.
+struct FrameRange {
+  int start = 0;
+  int count = 0;
+};
+FrameRange ResolveFrameRange(const io::Capture& capture, const TrackOptions& options);
 
 // Runs the tracking. Refuses, before any work starts, a capture that does not fit
 // (ValidateCapture), a colour capture without background clips to segment it by
@@ -129,6 +167,12 @@ struct TrackSummary {
 TrackSummary Track(const io::Capture& capture, const std::filesystem::path& out,
                    const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress = {});
+
+// One pass of the single-person tracking (what Track runs without the scene tracker or the
+// offline mode), writing the run files into `out`.
+TrackSummary TrackPass(const io::Capture& capture, const std::filesystem::path& out,
+                       const TrackOptions& options, const PassOptions& pass,
+                       const std::function<void(const FrameReport&)>& progress = {});
 
 // The summary as the JSON document `umbra track --json` prints: frames, resumed_frames, seconds,
 // evaluations, restarts, retries, out, trc, warnings, and contact_sheet with overlays.
