@@ -21,6 +21,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
     std::string capture, out;
     track::TrackOptions options;
     bool old_refine_flag = false;
+    bool retries = true;
   };
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand(
@@ -78,6 +79,14 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                 "Two passes over the finished recording: forward, then backward from the last "
                 "frame; per frame the estimate that explains the silhouettes better, seams "
                 "smoothed (out/forward/, out/backward/, offline.csv; docs/tracking.md)");
+  CLI::Option* retries = cmd->add_flag("--retries,!--no-retries", args->retries,
+                "Sample a frame whose error stands out a second time ([retry]; default: on, "
+                "off in the --offline passes)");
+  cmd->add_option("--offline-restart-ratio", args->options.offline_restart_ratio,
+                  "--offline: the backward pass restarts from the forward estimate when the "
+                  "forward error is below this fraction of its own")
+      ->capture_default_str()
+      ->check(InRange(0.0, 1.0));
   cmd->add_flag("--overlays", args->options.overlays,
                 "Draw the estimate over the tracking cameras' images as the run goes "
                 "(overlays/<camera>/<frame>.png, a video per camera and contact_sheet.png)");
@@ -119,6 +128,7 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
       throw InputError("--no-refine", "",
                        "--refine and --no-refine are gone: the additions to the thesis are on by "
                        "default, and --thesis-only switches them off");
+    if (retries->count() > 0) args->options.retries = args->retries;
     image::CheckSegmentationMethod(args->options.segmentation, "--segmentation");
     // A capture folder is never written into (its groundtruth/ would be overwritten).
     CheckOutputNotInput("--out", args->out, "CAPTURE", CaptureFolder(args->capture));

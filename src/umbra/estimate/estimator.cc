@@ -21,6 +21,7 @@ StrategyConfig ApplyOptions(StrategyConfig c, const EstimatorOptions& o) {
     c.restart.samples = 0;
     c.retry.error_ratio = 0;
   }
+  if (!o.retries) c.retry.error_ratio = 0;
   for (auto& [name, s] : c.sampler.schedules) {
     if (o.diffusion) s.diffusion = *o.diffusion;
     if (o.adaptive && !s.adaptive) {

@@ -94,6 +94,9 @@ struct EstimatorOptions {
   // Replaces the strategy's coarse_layers (SamplerConfig::coarse_layers; umbra track
   // --coarse-layers): the first N layers of every step at a coarse level of detail.
   std::optional<int> coarse_layers;
+  // false: no retries ([retry] off), e.g. when a second pass over the recording takes their
+  // place (the offline mode, track/offline.h).
+  bool retries = true;
 };
 
 class Estimator {

@@ -121,6 +121,7 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
   fs::create_directories(out);
   nlohmann::json settings = RunSettings(capture, options, start, count, names);
   settings["offline"] = true;
+  settings["offline_restart_ratio"] = options.offline_restart_ratio;
   if (options.resume && fs::exists(out / "run.json"))
     io::CheckSameRunSettings(out / "run.json", io::ReadRunSettings(out / "run.json"), settings);
   else
@@ -128,6 +129,7 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
 
   TrackOptions pass_options = options;
   pass_options.offline = false;
+  pass_options.retries = options.retries.value_or(false);
   pass_options.overlays = false;  // drawn once, of the merged motion
   auto report = [&](int offset) {
     return [&progress, offset, count](const FrameReport& r) {
@@ -148,6 +150,7 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
   back.shape = forward_motion.shape;
   back.reference_poses = forward.poses;
   back.reference_errors = forward.errors;
+  back.restart_ratio = options.offline_restart_ratio;
   TrackOptions back_options = pass_options;
   back_options.initialize = false;
   const TrackSummary bwd = TrackPass(capture, out / "backward", back_options, back, report(count));
@@ -185,7 +188,9 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
       row.retried = f.retried || b.retried;
       stats.Write(row);
       // The backward pass restarted from the forward estimate of frame + 1 before this frame.
-      const bool restarted = t + 1 < count && forward.errors[t + 1] < backward.errors[t + 1];
+      const bool restarted = t + 1 < count && forward.errors[t + 1] <
+                                                  options.offline_restart_ratio *
+                                                      backward.errors[t + 1];
       char line[160];
       std::snprintf(line, sizeof line, "%d,%.1f,%.1f,%s,%d,%d\n", frame, forward.errors[t],
                     backward.errors[t], merged.from_backward[t] ? "backward" : "forward",
@@ -220,7 +225,8 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
   summary.backward_frames = static_cast<int>(
       std::count(merged.from_backward.begin(), merged.from_backward.end(), true));
   for (int t = 0; t + 1 < count; ++t)
-    summary.reseeded += forward.errors[t + 1] < backward.errors[t + 1] ? 1 : 0;
+    summary.reseeded +=
+        forward.errors[t + 1] < options.offline_restart_ratio * backward.errors[t + 1] ? 1 : 0;
   summary.velocity_violations_merged = merged.velocity_violations_before;
   summary.velocity_violations = merged.velocity_violations;
 

@@ -163,6 +163,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   estimate::EstimatorOptions estimator_options;
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
+  estimator_options.retries = options.retries.value_or(true);
 
   const bool several = subject_index.size() > 1;
   const observe::ColourLut lut;

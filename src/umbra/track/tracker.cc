@@ -88,6 +88,7 @@ nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& o, in
   j["detail_px"] = o.detail_px;
   j["segmentation"] = o.segmentation;
   if (o.coarse_layers >= 0) j["coarse_layers"] = o.coarse_layers;
+  if (o.retries.has_value()) j["retries"] = *o.retries;  // only when given: older runs resume
   if (!o.motion_model.empty()) {
     j["motion_model"] = o.motion_model;
     j["learn"] = o.learn;
@@ -184,6 +185,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
   if (options.coarse_layers >= 0) estimator_options.coarse_layers = options.coarse_layers;
+  estimator_options.retries = options.retries.value_or(true);
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
 
   // The self-trained motion model (Alg. 6.1): the graph, and the reduced steps as estimators of
@@ -405,7 +407,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
       // (every lost frame so far was a search failure, so the better-explained pose is the
       // better start), with its velocity.
       const int just = frame_at(done - 1) - start;
-      if (pass.reference_errors[just] < errors.back()) {
+      if (pass.reference_errors[just] < pass.restart_ratio * errors.back()) {
         estimator->Initialize(pass.reference_poses[just]);
         std::vector<Eigen::VectorXd> recent;
         if (done > 1) recent.push_back(pass.reference_poses[frame_at(done - 2) - start]);
@@ -511,6 +513,11 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
     }
   }
   const io::Motion forwards = ascending();
+  if (backward) {
+    // joints.csv was appended from the last frame down; readers expect rising frame numbers.
+    io::WriteJointTrack(out / "joints.csv.tmp", io::ComputeJointTrack(forwards));
+    fs::rename(out / "joints.csv.tmp", out / "joints.csv");
+  }
   io::WriteBvh(out / "motion.bvh", io::MotionToBvh(forwards));
   io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(forwards), motion.fps);
   if (overlays) {

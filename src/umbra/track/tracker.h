@@ -51,6 +51,9 @@ struct TrackOptions {
   int budget = 0;  // > 0: evaluations per frame (EstimatorOptions::budget)
   // true: the bare thesis strategy, none of the additions (EstimatorOptions::thesis_only)
   bool thesis_only = false;
+  // The strategy's retries ([retry]): unset = on for the one-pass tracking, off in the offline
+  // mode's passes (its backward pass does their job, for about the same time).
+  std::optional<bool> retries;
   // Level of detail of the model silhouettes, pixels (observe::SilhouetteError; 0 = full).
   float detail_px = observe::SilhouetteError::kDefaultDetailTolerancePx;
   bool resume = false;
@@ -94,6 +97,10 @@ struct TrackOptions {
   // the last frame that restarts from the forward estimate wherever that explained the frame
   // before better; per frame the estimate with the lower silhouette error, smoothed.
   bool offline = false;
+  // The backward pass restarts from the forward estimate of the frame it has just finished when
+  // the forward error there is below this fraction of its own (1: whenever it is lower; smaller
+  // values keep the backward pass more independent of the forward one).
+  double offline_restart_ratio = 1.0;
 };
 
 // How one pass of the single-person tracking runs. The default is the plain forward pass; the
@@ -109,6 +116,7 @@ struct PassOptions {
   // pass did (a lower silhouette error), the pass restarts from the reference's estimate there.
   std::vector<Eigen::VectorXd> reference_poses;
   std::vector<double> reference_errors;
+  double restart_ratio = 1.0;  // restart when reference error < restart_ratio * own error
 };
 
 struct FrameReport {
