@@ -98,8 +98,15 @@ MergedMotion MergePasses(const body::BodyModel& model, const body::ParameterSet&
     if (broken[t] || m.from_backward[t] != m.from_backward[t - 1]) mark(t);
   if (std::find(m.smoothed.begin(), m.smoothed.end(), true) != m.smoothed.end()) {
     const std::vector<Eigen::VectorXd> smooth = body::SmoothPoseVectors(model, set, m.poses);
-    for (int t = 0; t < n; ++t)
-      if (m.smoothed[t]) m.poses[t] = smooth[t];
+    // Parameters that may not move (vmax 0, e.g. the shoulder blades' twist) keep their value:
+    // the refit of the mean part frames would otherwise nudge them by hundredths of a degree.
+    const Eigen::VectorXd limit = set.InterFrameSigma(fps, std::numeric_limits<double>::infinity(),
+                                                      std::numeric_limits<double>::infinity());
+    for (int t = 0; t < n; ++t) {
+      if (!m.smoothed[t]) continue;
+      for (int j = 0; j < set.size(); ++j)
+        if (limit[j] > 0) m.poses[t][j] = smooth[t][j];
+    }
   }
   m.velocity_violations = CountVelocityViolations(set, fps, m.poses);
   return m;
