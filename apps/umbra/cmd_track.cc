@@ -79,9 +79,10 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
                 "Two passes over the finished recording: forward, then backward from the last "
                 "frame; per frame the estimate that explains the silhouettes better, seams "
                 "smoothed (out/forward/, out/backward/, offline.csv; docs/tracking.md)");
-  CLI::Option* retries = cmd->add_flag("--retries,!--no-retries", args->retries,
-                "Sample a frame whose error stands out a second time ([retry]; default: on, "
-                "off in the --offline passes)");
+  CLI::Option* retries =
+      cmd->add_flag("--retries,!--no-retries", args->retries,
+                    "Sample a frame whose error stands out a second time ([retry]; default: on, "
+                    "off in the --offline passes)");
   cmd->add_option("--offline-restart-ratio", args->options.offline_restart_ratio,
                   "--offline: the backward pass restarts from the forward estimate when the "
                   "forward error is below this fraction of its own")
@@ -175,8 +176,8 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
             "offline: %d of %d frames from the backward pass, which restarted from the forward "
             "estimate before %d frames; %d frames beyond the velocity limits (%d before "
             "smoothing); per frame: %s/offline.csv\n",
-            summary.backward_frames, summary.frames, summary.reseeded,
-            summary.velocity_violations, summary.velocity_violations_merged, summary.out.c_str());
+            summary.backward_frames, summary.frames, summary.reseeded, summary.velocity_violations,
+            summary.velocity_violations_merged, summary.out.c_str());
       if (summary.motion_model)
         std::printf(
             "motion model: %d frames known, %d without motion, %d unknown; the graph "

@@ -77,8 +77,7 @@ class EstimateLogWriter {
 // A log written backwards (the offline mode's second pass) runs from first_frame down to
 // last_frame (first_frame >= last_frame).
 std::vector<EstimateRecord> ReadEstimateLog(const std::filesystem::path& path, int dim,
-                                            int first_frame, int last_frame,
-                                            bool backward = false);
+                                            int first_frame, int last_frame, bool backward = false);
 
 // --- stats.csv
 

@@ -428,6 +428,23 @@ bool BridgedHull(const ProjectedRunInfo& ia, const ProjectedRunInfo& ib, std::ve
 // q lies outside a contiguous run of R's edges (those it sees), and the hull is R's vertices
 // from the end of that run round to its start, then q. False when the run is not contiguous or
 // takes in every edge (rounding in a ring seen edge-on); BridgedHull decides then.
+// A projected ring: its orientation (signed area), centre and whether every vertex is in front
+// of the camera; lowers `nearest` to its nearest vertex's depth.
+ProjectedRunInfo DescribeRun(const Point2* p, const float* depth, int m, float& nearest) {
+  float area = 0, sx = 0, sy = 0;
+  bool visible = true;
+  for (int k = 0; k < m; ++k) {
+    const int q = k + 1 < m ? k + 1 : 0;
+    area += p[k].x * p[q].y - p[q].x * p[k].y;
+    sx += p[k].x;
+    sy += p[k].y;
+    visible &= depth[k] > kNearMm;
+    nearest = std::min(nearest, depth[k]);
+  }
+  const float inv = 1.0f / static_cast<float>(m);
+  return {p, m, area >= 0, visible, sx * inv, sy * inv};
+}
+
 bool PointHull(const ProjectedRunInfo& r, Point2 q, std::vector<Point2>& h) {
   const int n = r.n;
   std::array<bool, kMaxRing> sees;
@@ -510,21 +527,8 @@ void SilhouetteRenderer::RenderPart(const camera::Camera& camera,
   for (int r = first_run; r < end_run; ++r) {
     const Run& run = runs_[r];
     ProjectedRunInfo& info = scratch.runs[r - first_run];
-    const Point2* p = scratch.uv.data() + run.first_vertex;
-    const float* depth = scratch.depth.data() + run.first_vertex;
-    const int m = run.num_vertices;
-    float area = 0, sx = 0, sy = 0;
-    bool visible = true;
-    for (int k = 0; k < m; ++k) {
-      const int q = k + 1 < m ? k + 1 : 0;
-      area += p[k].x * p[q].y - p[q].x * p[k].y;
-      sx += p[k].x;
-      sy += p[k].y;
-      visible &= depth[k] > kNearMm;
-      nearest = std::min(nearest, depth[k]);
-    }
-    const float inv = 1.0f / static_cast<float>(m);
-    info = {p, m, area >= 0, visible, sx * inv, sy * inv};
+    info = DescribeRun(scratch.uv.data() + run.first_vertex,
+                       scratch.depth.data() + run.first_vertex, run.num_vertices, nearest);
   }
   // The level of detail of the part's nearest vertex (a pixel there is nearest / f mm wide).
   const Level& level =
@@ -582,18 +586,7 @@ float SilhouetteRenderer::ProjectDecimated(const camera::Camera& camera,
     const float* depth = scratch.depth.data() + offset;
     const int m = (runs_[r].num_vertices + run_step_[r] - 1) / run_step_[r];
     offset += m;
-    float area = 0, sx = 0, sy = 0;
-    bool visible = true;
-    for (int k = 0; k < m; ++k) {
-      const int q = k + 1 < m ? k + 1 : 0;
-      area += p[k].x * p[q].y - p[q].x * p[k].y;
-      sx += p[k].x;
-      sy += p[k].y;
-      visible &= depth[k] > kNearMm;
-      nearest = std::min(nearest, depth[k]);
-    }
-    const float inv = 1.0f / static_cast<float>(m);
-    scratch.runs[r - first_run] = {p, m, area >= 0, visible, sx * inv, sy * inv};
+    scratch.runs[r - first_run] = DescribeRun(p, depth, m, nearest);
   }
   return nearest;
 }

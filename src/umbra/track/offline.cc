@@ -195,9 +195,9 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
       row.retried = f.retried || b.retried;
       stats.Write(row);
       // The backward pass restarted from the forward estimate of frame + 1 before this frame.
-      const bool restarted = t + 1 < count && forward.errors[t + 1] <
-                                                  options.offline_restart_ratio *
-                                                      backward.errors[t + 1];
+      const bool restarted =
+          t + 1 < count &&
+          forward.errors[t + 1] < options.offline_restart_ratio * backward.errors[t + 1];
       char line[160];
       std::snprintf(line, sizeof line, "%d,%.1f,%.1f,%s,%d,%d\n", frame, forward.errors[t],
                     backward.errors[t], merged.from_backward[t] ? "backward" : "forward",
@@ -229,8 +229,8 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
   summary.warnings = fwd.warnings;
   summary.warnings.insert(summary.warnings.end(), bwd.warnings.begin(), bwd.warnings.end());
   summary.offline = true;
-  summary.backward_frames = static_cast<int>(
-      std::count(merged.from_backward.begin(), merged.from_backward.end(), true));
+  summary.backward_frames =
+      static_cast<int>(std::count(merged.from_backward.begin(), merged.from_backward.end(), true));
   for (int t = 0; t + 1 < count; ++t)
     summary.reseeded +=
         forward.errors[t + 1] < options.offline_restart_ratio * backward.errors[t + 1] ? 1 : 0;
@@ -241,8 +241,7 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
     // Overlays are a view of the work, never a reason to lose it (as in TrackPass).
     try {
       observe::ForegroundSource foreground(capture, camera_index, options.segmentation);
-      exporting::OverlayWriter overlays(capture, camera_index, motion.shape, set,
-                                        out / "overlays");
+      exporting::OverlayWriter overlays(capture, camera_index, motion.shape, set, out / "overlays");
       std::vector<int> frames;
       for (int t = 0; t < count; ++t) {
         const std::vector<image::Mask> masks = foreground.Read(start + t);

@@ -236,8 +236,8 @@ void ExpectResumeEqualsWholeRun(int reports, const std::string& name) {
   TrackOptions resume = o;
   resume.resume = true;
   Track(capture, parts, resume);
-  for (const char* f : {"joints.csv", "motion.json", "motion.bvh", "offline.csv",
-                        "estimates.bin", "backward/joints.csv"})
+  for (const char* f : {"joints.csv", "motion.json", "motion.bvh", "offline.csv", "estimates.bin",
+                        "backward/joints.csv"})
     EXPECT_EQ(Slurp(whole / f), Slurp(parts / f)) << f;
 }
 

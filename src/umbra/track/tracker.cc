@@ -132,10 +132,9 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   // A subject without an initial pose or shape is initialised first (TrackOptions::initialize).
   const bool given_start = pass.initial_pose.has_value();
   UMBRA_CHECK(given_start == pass.shape.has_value(), "TrackPass: a start pose needs a shape");
-  const bool initialize =
-      !given_start && options.initialize &&
-      (capture.subjects.empty() || capture.subjects[0].initial_set.empty() ||
-       !capture.subjects[0].shape);
+  const bool initialize = !given_start && options.initialize &&
+                          (capture.subjects.empty() || capture.subjects[0].initial_set.empty() ||
+                           !capture.subjects[0].shape);
   io::ValidateOptions validate;
   validate.cameras = options.cameras;
   validate.require_initial_pose = !initialize && !given_start;
@@ -263,7 +262,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   motion.fps = capture.fps;
   motion.first_frame = start;
   motion.shape = shape;
-  int done = 0;  // frames of this pass finished (frame_at(done) is the next)
+  int done = 0;                // frames of this pass finished (frame_at(done) is the next)
   std::vector<double> errors;  // FrameResult::estimate_error per finished frame
   summary.out = out;
   if (options.resume && fs::exists(out / "checkpoint.bin")) {
