@@ -25,12 +25,7 @@ const body::BodyModel& Model() {
 const body::ParameterSet& Set() { return body::ParameterSet::Tracking(); }
 
 Eigen::VectorXd Moved(const Eigen::VectorXd& pose, double k, std::uint64_t seed) {
-  const Eigen::VectorXd sigma = Set().InterFrameSigma(25.0);
-  math::KeyedRng rng(seed);
-  Eigen::VectorXd x = pose;
-  for (int i = 0; i < Set().size(); ++i) x[i] += k * sigma[i] * rng.Normal();
-  Set().Clamp(x);
-  return x;
+  return umbra::testing::PerturbedPose(Set(), pose, k, seed);
 }
 
 // The joint distance at level 0; at level l >= 1 a quarter per level plus kCoarseOffset (another

@@ -24,12 +24,7 @@ const body::ParameterSet& Set() { return body::ParameterSet::Tracking(); }
 
 // A standing pose with every parameter moved by `k` motion-model sigmas at random.
 Eigen::VectorXd Moved(const Eigen::VectorXd& pose, double k, std::uint64_t seed) {
-  const Eigen::VectorXd sigma = Set().InterFrameSigma(25.0);
-  math::KeyedRng rng(seed);
-  Eigen::VectorXd x = pose;
-  for (int i = 0; i < Set().size(); ++i) x[i] += k * sigma[i] * rng.Normal();
-  Set().Clamp(x);
-  return x;
+  return umbra::testing::PerturbedPose(Set(), pose, k, seed);
 }
 
 // `c` with every addition to the thesis switched off in the file itself.

@@ -9,7 +9,8 @@ if(UMBRA_BUILD_TESTS)
     UMBRA_DEFAULT_SHARED_DIR="${UMBRA_SHARED_DIR}" UMBRA_DEFAULT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # Test doubles of an observation model with a known optimum (for the estimators' tests).
   add_library(umbra_testing_doubles STATIC synthetic_evaluator.cc)
-  target_link_libraries(umbra_testing_doubles PUBLIC umbra::evaluator umbra::body umbra::util)
+  target_link_libraries(umbra_testing_doubles PUBLIC umbra::evaluator umbra::body umbra::math
+    umbra::util)
   # Rendered checkerboard views through known cameras (the calibration tests).
   add_library(umbra_testing_boards STATIC board_images.cc)
   target_link_libraries(umbra_testing_boards PUBLIC umbra::camera ${OpenCV_LIBS})

@@ -4,6 +4,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/body/skeleton.h"
+#include "umbra/math/random.h"
 #include "umbra/util/error.h"
 
 namespace umbra::testing {
@@ -102,6 +103,16 @@ double MaxJointError(const body::BodyModel& model, const body::ParameterSet& set
                      const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   const auto d = EvalJointDistances(model, set, a, b);
   return *std::max_element(d.begin(), d.end());
+}
+
+Eigen::VectorXd PerturbedPose(const body::ParameterSet& set, const Eigen::VectorXd& pose, double k,
+                              std::uint64_t seed) {
+  const Eigen::VectorXd sigma = set.InterFrameSigma(25.0);
+  math::KeyedRng rng(seed);
+  Eigen::VectorXd x = pose;
+  for (int i = 0; i < set.size(); ++i) x[i] += k * sigma[i] * rng.Normal();
+  set.Clamp(x);
+  return x;
 }
 
 }  // namespace umbra::testing

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <atomic>
+#include <cstdint>
 #include <vector>
 
 #include "umbra/body/body_model.h"
@@ -62,5 +63,10 @@ double MeanJointError(const body::BodyModel& model, const body::ParameterSet& se
 // The largest of those distances (mm).
 double MaxJointError(const body::BodyModel& model, const body::ParameterSet& set,
                      const Eigen::VectorXd& a, const Eigen::VectorXd& b);
+
+// `pose` with every parameter of `set` moved by `k` motion-model sigmas (InterFrameSigma at 25
+// fps) at random (keyed by `seed`), clamped into the limits.
+Eigen::VectorXd PerturbedPose(const body::ParameterSet& set, const Eigen::VectorXd& pose, double k,
+                              std::uint64_t seed);
 
 }  // namespace umbra::testing

@@ -16,6 +16,7 @@
 #include "umbra/io/run_files.h"
 #include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::track {
@@ -156,13 +157,6 @@ TrackOptions Small() {
   return o;
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 TEST(TrackOffline, WritesBothPassesAndTakesTheLowerErrorPerFrame) {
   const io::Capture capture = io::ReadCapture(Recording());
   const fs::path out = testing::ScratchDir("offline_out");
@@ -208,7 +202,7 @@ TEST(TrackOffline, WritesBothPassesAndTakesTheLowerErrorPerFrame) {
                                io::ReadJointTrack(out / "joints.csv"));
   EXPECT_LT(e.mean_mm, 60.0);
   // offline.csv: a row per frame naming the pass taken.
-  std::istringstream table(Slurp(out / "offline.csv"));
+  std::istringstream table(ReadWholeFile(out / "offline.csv"));
   std::string line;
   std::getline(table, line);
   EXPECT_EQ(line, "frame,forward_error,backward_error,pass,restarted_from_forward,smoothed");
@@ -238,7 +232,7 @@ void ExpectResumeEqualsWholeRun(int reports, const std::string& name) {
   Track(capture, parts, resume);
   for (const char* f : {"joints.csv", "motion.json", "motion.bvh", "offline.csv", "estimates.bin",
                         "backward/joints.csv"})
-    EXPECT_EQ(Slurp(whole / f), Slurp(parts / f)) << f;
+    EXPECT_EQ(ReadWholeFile(whole / f), ReadWholeFile(parts / f)) << f;
 }
 
 TEST(TrackOffline, ResumeInTheForwardPassEqualsTheWholeRun) {
