@@ -41,7 +41,7 @@ void SetBounds(CodebookModel::Test& t, double i_min, double i_max, double alpha,
 struct Thresholds {
   int64_t gain;          // g in 1/kGainUnit
   int64_t epsilon_sq;    // (g * eps)^2, grey levels^2
-  int64_t darker_sq;     // eps^2 * 64^2 (the bound of samples darker than g |v|), or 0: off
+  int64_t darker_sq;     // eps_s^2 * 64^2 (the bound eps_s |x| / |v| of darker samples), or 0
   double inv_gain_unit;  // kUnit / g: a sample in codeword units
 };
 
@@ -61,9 +61,9 @@ inline bool ColourMatches(const CodebookModel::Test& t, const Sample& x, int64_t
   return (x.norm_sq - epsilon_sq) * v_sq <= dot * dot;
 }
 
-// The same with the bound scaled by |x| / (g |v|) for darker samples: colordist^2 <=
-// min(g^2 eps^2, eps^2 |x|^2 / |v|^2), i.e. |x|^2 |v|^2 - <x,v>^2 <= min(g^2 eps^2 |v|^2,
-// eps^2 |x|^2), in the fixed-point units of v.
+// The same with the bound scaled by |x| / |v| for darker samples: colordist^2 <=
+// min(g^2 eps^2, eps_s^2 |x|^2 / |v|^2), i.e. |x|^2 |v|^2 - <x,v>^2 <= min(g^2 eps^2 |v|^2,
+// eps_s^2 |x|^2), in the fixed-point units of v.
 inline bool ColourMatchesScaled(const CodebookModel::Test& t, const Sample& x,
                                 const Thresholds& th) {
   const int64_t dot = int64_t{x.b} * t.v[0] + int64_t{x.g} * t.v[1] + int64_t{x.r} * t.v[2];
@@ -145,6 +145,8 @@ void CheckOptions(const CodebookModel::Options& o) {
     fail("epsilon_train", "expected 0 < eps < 442");
   if (!(o.epsilon_detect > 0 && o.epsilon_detect < 442))
     fail("epsilon_detect", "expected 0 < eps < 442");
+  if (!(o.epsilon_shadow > 0 && o.epsilon_shadow < 442))
+    fail("epsilon_shadow", "expected 0 < eps < 442");
   if (!(o.alpha > 0 && o.alpha < 1)) fail("alpha", "expected 0 < alpha < 1");
   if (!(o.beta >= 1 && o.beta <= 1.5)) fail("beta", "expected 1 <= beta <= 1.5");
   if (o.max_codewords < 2 || o.max_codewords > 15) fail("max_codewords", "expected 2..15");
@@ -334,7 +336,7 @@ Mask CodebookModel::Segment(const cv::Mat& frame, int frame_index, Stats* stats,
   th.epsilon_sq = std::llround(options_.epsilon_detect * options_.epsilon_detect * g * g);
   th.darker_sq =
       options_.scale_darker
-          ? std::llround(options_.epsilon_detect * options_.epsilon_detect * kUnit * kUnit)
+          ? std::llround(options_.epsilon_shadow * options_.epsilon_shadow * kUnit * kUnit)
           : 0;
   th.inv_gain_unit = kUnit / g;
   const double alpha = options_.alpha, beta = options_.beta;

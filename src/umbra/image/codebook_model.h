@@ -36,13 +36,18 @@
 // front of a grey wall is then not taken for a highlight of the wall.
 //
 // Two additions to the paper, both on by default (docs/segmentation.md):
-//  * scale_darker: for samples darker than the codeword's mean |v|, the colour bound shrinks
-//    with the brightness, colordist <= eps |x| / |v|. A cast shadow keeps the chromaticity of
-//    what it falls on exactly (colordist is then noise only), whereas a dark object of a nearby
-//    hue has a colordist that shrinks with its brightness and would pass the absolute bound as
-//    a "shadow" (black trousers in front of a dark brown cupboard). The price: in deep shadows
-//    camera noise (absolute) meets a smaller bound, so noisy cameras see more false foreground
-//    there.
+//  * scale_darker: the colour bound is colordist <= min(eps2, eps_s |x| / |v|): it shrinks with
+//    the brightness in deep shadows. A cast shadow keeps the chromaticity of what it falls on
+//    (colordist is then noise plus a tint of the ambient light that grows with the shadow's
+//    depth), whereas a dark object of a nearby hue has a colordist that shrinks with its
+//    brightness and would pass the absolute bound as a "shadow" (black trousers in front of a
+//    dark brown cupboard). The price: in deep shadows camera noise (absolute) meets a smaller
+//    bound, so noisy cameras see more false foreground there. Two epsilons because the two
+//    sides need different margins: an unshadowed sample (|x| near g |v|) differs from its
+//    codeword by camera noise only (colordist below 4 grey levels in the studio recordings), so
+//    eps2 = 6.5 can be tight and a grey shirt in front of a grey wall (colordist 6..10) stays
+//    foreground; a shadow's tint needs eps_s = 10 (eps_s |x| / |v| takes over below
+//    |x| / |v| = eps2 / eps_s = 0.65). With eps_s = eps2 this is the bound eps2 min(1, |x| / |v|).
 //  * neighbours: a pixel that matches none of its own codewords may match a trained codeword of
 //    one of its 8 neighbours. A camera that moved by a pixel between the empty-scene clip and
 //    the recording (the real studio's cameras did) otherwise turns every sharp edge of the room
@@ -73,13 +78,14 @@ class CodebookModel {
  public:
   struct Options {
     double epsilon_train = 8.0;    // eps1, colour distortion while training (grey levels)
-    double epsilon_detect = 10.0;  // eps2, colour distortion while segmenting
+    double epsilon_detect = 6.5;   // eps2, colour distortion while segmenting
+    double epsilon_shadow = 10.0;  // with scale_darker: the bound eps_s |x| / |v| of darker samples
     double alpha = 0.45;           // I_low = alpha I_max: the darkest shadow still background
     double beta = 1.05;            // I_hi = min(beta I_max, I_min / alpha)
     int max_codewords = 4;         // slots of M per pixel (1..15); training keeps at most this - 1
     int cache_codewords = 2;       // slots of H per pixel (1..15)
     bool compensate_gain = true;   // measure and divide out a global gain per frame
-    bool scale_darker = true;      // colour bound eps * |x| / |v| for samples darker than v
+    bool scale_darker = true;      // colour bound min(eps2, eps_s |x| / |v|), not eps2 alone
     bool neighbours = true;        // a pixel may match the codewords of its 8 neighbours
     bool layered = true;           // the cache codebook H and its absorption into M
     bool adapt = false;            // Kim's running update of the matched codewords of M

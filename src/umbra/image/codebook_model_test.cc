@@ -186,6 +186,60 @@ TEST(CodebookModel, ADarkObjectOfANearbyHueIsNotAShadow) {
   }
 }
 
+// x = ratio v + d with d orthogonal to v, |d| = tint, over `patch` of `scene`.
+cv::Mat Tinted(const cv::Mat& scene, const cv::Rect& patch, float ratio, float tint) {
+  cv::Mat s = scene.clone();
+  for (int y = patch.y; y < patch.br().y; ++y)
+    for (int x = patch.x; x < patch.br().x; ++x) {
+      const cv::Vec3f v = scene.at<cv::Vec3f>(y, x);
+      cv::Vec3f d = v.cross(cv::Vec3f(1, 0, 0));
+      d *= tint / static_cast<float>(cv::norm(d));
+      s.at<cv::Vec3f>(y, x) = ratio * v + d;
+    }
+  return s;
+}
+
+TEST(CodebookModel, UnshadowedColourChangesBeyondEpsilonAreForegroundShadowsStayBackground) {
+  // The default bound colordist <= min(eps2, eps_s |x| / |v|) = min(6.5, 10 |x| / |v|), per
+  // pixel (no neighbours, no cache). Noise sigma 0.7 (the studio cameras' colordist of ~1): a
+  // margin of 1.5 grey levels is 2 sigma, of 2.5 is 3.6 sigma (Q = 2e-4 per sample).
+  const cv::Mat scene = Texture(29);
+  CodebookModel::Options o;
+  o.layered = false;
+  o.neighbours = false;
+  const cv::Rect patch(80, 60, 60, 40);
+  const Mask region = Region(patch);
+  const int64_t n = region.Count();
+  CodebookModel model(o);
+  model.Train(Clip(scene, 30, 0.7, 30));
+  o.epsilon_detect = o.epsilon_shadow;  // one epsilon, eps2 min(1, |x| / |v|): the old default
+  CodebookModel one_epsilon(o);
+  one_epsilon.Train(Clip(scene, 30, 0.7, 30));
+  cv::RNG rng(31);
+  int frame = 0;
+  // Shadows of an unchanged chromaticity at ratios in [alpha, 1): background.
+  for (const float ratio : {0.55f, 0.65f, 0.8f, 0.95f}) {
+    SCOPED_TRACE(ratio);
+    const Mask fg = model.Segment(WithNoise(Tinted(scene, patch, ratio, 0), 0.7, rng), ++frame);
+    EXPECT_EQ(fg.Count(), 0);
+  }
+  // A deep shadow with a tint of 3 (the ambient light's colour): bound 10 * 0.55 = 5.5 there,
+  // 2.5 to spare: background.
+  {
+    const Mask fg = model.Segment(WithNoise(Tinted(scene, patch, 0.55f, 3), 0.7, rng), ++frame);
+    EXPECT_LE(fg.Count(), n / 200);
+  }
+  // The same brightness in a colour 8.25 grey levels off (a grey shirt before a grey wall):
+  // beyond eps2 = 6.5 by 1.75, foreground; within the single epsilon 10 by 1.75, background
+  // there. 1.75 grey levels are 2.4 s (s = 0.74: the sample's noise, the codeword mean's and the
+  // rounding), Q = 0.9 % per pixel on the wrong side, allowed 3 %.
+  const cv::Mat shirt = WithNoise(Tinted(scene, patch, 1, 8.25f), 0.7, rng);
+  const Mask fg = model.Segment(shirt, ++frame);
+  EXPECT_GE(CountAnd(fg, region), n * 97 / 100);
+  EXPECT_EQ(Diff(fg, region).Count(), 0);
+  EXPECT_LE(one_epsilon.Segment(shirt, frame).Count(), n * 3 / 100);
+}
+
 TEST(CodebookModel, TheNeighboursCodewordsAbsorbAOnePixelCameraShift) {
   // The camera moved by a pixel after the empty-scene clip: every pixel now shows what its
   // neighbour saw. Each pixel is its own random colour, so without the neighbours almost all are
@@ -213,9 +267,12 @@ TEST(CodebookModel, TheNeighboursCodewordsAbsorbAOnePixelCameraShift) {
 TEST(CodebookModel, TheGainIsMeasuredAndDividedOut) {
   const cv::Mat scene = Texture(7, 180);  // 1.3 * 180 + noise stays below 255
   std::vector<cv::Mat> clip = Clip(scene, 30, 2.0, 8);
-  CodebookModel with;
-  with.Train(clip);
+  // Noise of sigma 2 (more than the default eps 6.5 is made for): eps 10 leaves a colour tail of
+  // e^-20 at the gain-scaled bound 13.
   CodebookModel::Options o;
+  o.epsilon_detect = 10;
+  CodebookModel with(o);
+  with.Train(clip);
   o.compensate_gain = false;
   CodebookModel without(o);
   without.Train(clip);
@@ -236,6 +293,7 @@ TEST(CodebookModel, AnObjectAtRestIsAbsorbedAfterTAdd) {
   const cv::Mat scene = Texture(10);
   CodebookModel::Options o;
   o.epsilon_detect = 12;  // the noise tail of the strays below
+  o.epsilon_shadow = 12;
   o.absorb_frames = 20;
   o.cache_frames = 5;
   o.delete_frames = 30;
@@ -277,6 +335,7 @@ TEST(CodebookModel, AMovingObjectIsNeverAbsorbed) {
   const cv::Mat scene = Texture(13);
   CodebookModel::Options o;
   o.epsilon_detect = 12;  // the noise tail of the strays below
+  o.epsilon_shadow = 12;
   o.absorb_frames = 20;
   o.cache_frames = 5;
   CodebookModel model(o);
