@@ -77,8 +77,11 @@ namespace umbra::image {
 class CodebookModel {
  public:
   struct Options {
-    double epsilon_train = 8.0;    // eps1, colour distortion while training (grey levels)
-    double epsilon_detect = 6.5;   // eps2, colour distortion while segmenting
+    double epsilon_train = 8.0;  // eps1, colour distortion while training (grey levels)
+    // eps2, colour distortion while segmenting. 10 = eps_s: one bound, 10 min(1, |x| / |v|).
+    // A tighter eps2 (6.5) segments clean, low-noise cameras better (docs/experiments.md,
+    // "Segmentation methods") but adds false foreground on the noisier real cameras.
+    double epsilon_detect = 10.0;
     double epsilon_shadow = 10.0;  // with scale_darker: the bound eps_s |x| / |v| of darker samples
     double alpha = 0.45;           // I_low = alpha I_max: the darkest shadow still background
     double beta = 1.05;            // I_hi = min(beta I_max, I_min / alpha)

@@ -207,12 +207,13 @@ TEST(CodebookModel, UnshadowedColourChangesBeyondEpsilonAreForegroundShadowsStay
   CodebookModel::Options o;
   o.layered = false;
   o.neighbours = false;
+  o.epsilon_detect = 6.5;  // the two-bound variant (the default is one bound, eps2 = eps_s)
   const cv::Rect patch(80, 60, 60, 40);
   const Mask region = Region(patch);
   const int64_t n = region.Count();
   CodebookModel model(o);
   model.Train(Clip(scene, 30, 0.7, 30));
-  o.epsilon_detect = o.epsilon_shadow;  // one epsilon, eps2 min(1, |x| / |v|): the old default
+  o.epsilon_detect = o.epsilon_shadow;  // one epsilon, eps2 min(1, |x| / |v|): the default
   CodebookModel one_epsilon(o);
   one_epsilon.Train(Clip(scene, 30, 0.7, 30));
   cv::RNG rng(31);
