@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
@@ -207,8 +208,30 @@ void RequireParentDir(const fs::path& path) {
 
 // ---- OpenCV FileStorage -------------------------------------------------------------------------
 
+// OpenCV's parsers assume text: a NUL byte in an XML file makes cv::FileStorage read through a
+// null pointer (found by fuzzing: "\0<?xml version=\0"). Calibration files are small text, so
+// a file that is large or holds a NUL byte is refused before OpenCV sees it.
+void RequireSmallTextFile(const fs::path& path) {
+  constexpr std::uintmax_t kMaxBytes = 16u << 20;
+  std::error_code ec;
+  const std::uintmax_t bytes = fs::file_size(path, ec);
+  if (ec) throw InputError(path.string(), "", "cannot be read: " + ec.message());
+  if (bytes > kMaxBytes)
+    throw InputError(path.string(), "",
+                     "is " + std::to_string(bytes) +
+                         " bytes; a calibration file is small text "
+                         "(at most 16 MB)");
+  std::ifstream in(path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw InputError(path.string(), "", "cannot be read");
+  if (const size_t nul = text.find('\0'); nul != std::string::npos)
+    throw InputError(path.string(), "byte " + std::to_string(nul),
+                     "a NUL byte: not a text calibration file (XML/YAML/JSON)");
+}
+
 cv::FileStorage OpenRead(const fs::path& path) {
   RequireFile(path);
+  RequireSmallTextFile(path);
   cv::FileStorage file;
   try {
     file.open(path.string(), cv::FileStorage::READ);

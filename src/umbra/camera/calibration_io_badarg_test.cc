@@ -74,6 +74,25 @@ TEST(CalibrationBadInput, RandomTextIsNotACalibration) {
               AllOf(HasSubstr("other.xml"), HasSubstr("camera_matrix")));
 }
 
+TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
+  // Found by fuzzing: OpenCV's XML parser read through a null pointer on this file.
+  const fs::path dir = ScratchDir("camera_bad_nul");
+  const std::string crash("\0<?xml version=\0", 17);
+  for (const char* name : {"nul.xml", "nul.yml", "nul.json"}) {
+    { std::ofstream(dir / name, std::ios::binary) << crash; }
+    EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / name, kSize); }),
+                AllOf(HasSubstr(name), HasSubstr("byte 0"), HasSubstr("NUL byte")));
+    EXPECT_THAT(InputErrorOf([&] { ReadRig(dir / name, kSize); }), HasSubstr("NUL byte"));
+  }
+  // A NUL after a valid start is refused the same way, naming where it is.
+  {
+    std::ofstream(dir / "late.xml", std::ios::binary)
+        << std::string("<?xml version=\"1.0\"?>\0", 22);
+  }
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "late.xml", kSize); }),
+              HasSubstr("byte 21"));
+}
+
 TEST(CalibrationBadInput, MissingKey) {
   UMBRA_REQUIRE_FILE(SharedData(kCam1));
   const fs::path dir = ScratchDir("camera_bad_missing_key");
