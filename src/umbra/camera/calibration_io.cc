@@ -208,9 +208,10 @@ void RequireParentDir(const fs::path& path) {
 
 // ---- OpenCV FileStorage -------------------------------------------------------------------------
 
-// OpenCV's parsers assume text: a NUL byte in an XML file makes cv::FileStorage read through a
-// null pointer (found by fuzzing: "\0<?xml version=\0"). Calibration files are small text, so
-// a file that is large or holds a NUL byte is refused before OpenCV sees it.
+// OpenCV's XML parser reads through a null pointer when a file ends right after an attribute's
+// '=' (found by fuzzing: "<?xml version=", also with trailing blanks), and it reads text as C
+// strings, so a NUL byte ends the file early in the same way. Calibration files are small text:
+// a file that is large, holds a NUL byte or ends in '=' is refused before OpenCV sees it.
 void RequireSmallTextFile(const fs::path& path) {
   constexpr std::uintmax_t kMaxBytes = 16u << 20;
   std::error_code ec;
@@ -227,6 +228,10 @@ void RequireSmallTextFile(const fs::path& path) {
   if (const size_t nul = text.find('\0'); nul != std::string::npos)
     throw InputError(path.string(), "byte " + std::to_string(nul),
                      "a NUL byte: not a text calibration file (XML/YAML/JSON)");
+  const size_t last = text.find_last_not_of(" \t\r\n\f\v");
+  if (last != std::string::npos && text[last] == '=')
+    throw InputError(path.string(), "byte " + std::to_string(last),
+                     "the file ends after '=' (a truncated attribute or value)");
 }
 
 cv::FileStorage OpenRead(const fs::path& path) {

@@ -75,7 +75,7 @@ TEST(CalibrationBadInput, RandomTextIsNotACalibration) {
 }
 
 TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
-  // Found by fuzzing: OpenCV's XML parser read through a null pointer on this file.
+  // A NUL byte: OpenCV reads the text as C strings, so the file would end early.
   const fs::path dir = ScratchDir("camera_bad_nul");
   const std::string crash("\0<?xml version=\0", 17);
   for (const char* name : {"nul.xml", "nul.yml", "nul.json"}) {
@@ -83,6 +83,14 @@ TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
     EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / name, kSize); }),
                 AllOf(HasSubstr(name), HasSubstr("byte 0"), HasSubstr("NUL byte")));
     EXPECT_THAT(InputErrorOf([&] { ReadRig(dir / name, kSize); }), HasSubstr("NUL byte"));
+  }
+  // Found by fuzzing as well: a file ending right after an attribute's '=' (blanks after it
+  // too) made OpenCV's XML parser read through a null pointer.
+  for (const std::string text : {std::string("<?xml version="),
+                                 std::string("<?xml version=\"1.0\"?><opencv_storage><a b= \n")}) {
+    { std::ofstream(dir / "eq.xml", std::ios::binary) << text; }
+    EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "eq.xml", kSize); }),
+                AllOf(HasSubstr("eq.xml"), HasSubstr("ends after '='")));
   }
   // A NUL after a valid start is refused the same way, naming where it is.
   {
