@@ -5,7 +5,7 @@
 # ../shared/data for the BVH reader when present) and keeps what it
 # finds in build/fuzz/corpus/<target>/. A crash, leak or sanitizer report stops with the input
 # saved as build/fuzz/crash-* and a non-zero exit. FUZZ_SEED=N fixes libFuzzer's random seed
-# (CI uses 1, so that its runs are reproducible; unset or 0: a new seed every run).
+# (unset or 0: a new seed every run).
 set -euo pipefail
 bin=$1 runs=$2
 root="$(cd "$(dirname "$0")/.." && pwd)"
