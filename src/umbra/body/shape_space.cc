@@ -825,6 +825,8 @@ ShapeSpace ShapeSpace::Load(const std::filesystem::path& path) {
   } catch (const json::parse_error& e) {
     throw InputError(src, "byte " + std::to_string(e.byte),
                      "not valid JSON: " + std::string(e.what()));
+  } catch (const json::exception& e) {  // e.g. a number beyond double
+    throw InputError(src, "", "not valid JSON: " + std::string(e.what()));
   }
   if (!root.is_object()) throw InputError(src, "", "expected a JSON object");
   const JsonReader r(path, root);

@@ -432,6 +432,8 @@ body::Shape ReadShapeFile(const fs::path& path) {
     j = nlohmann::json::parse(in);
   } catch (const nlohmann::json::parse_error& e) {
     throw InputError(src, "byte " + std::to_string(e.byte), "not valid JSON");
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number beyond double
+    throw InputError(src, "", std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("format") || !j["format"].is_string())
     throw InputError(src, "key format", "expected \"umbra-shape\" or \"umbra-motion\"");

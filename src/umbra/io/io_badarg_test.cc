@@ -36,6 +36,13 @@ TEST(MotionFileBadArg, NotJson) {
   EXPECT_THAT(ErrorOf([&] { ReadMotion(p); }), AllOf(HasSubstr("a.json"), HasSubstr("JSON")));
 }
 
+TEST(MotionFileBadArg, NumberBeyondDouble) {
+  // Found by fuzzing: the JSON parser's number overflow escaped as an uncaught exception.
+  const auto p = WriteText("huge.json", R"({"format":"umbra-motion","fps":-1808.9706992E49949})");
+  EXPECT_THAT(ErrorOf([&] { ReadMotion(p); }),
+              AllOf(HasSubstr("huge.json"), HasSubstr("not valid JSON"), HasSubstr("overflow")));
+}
+
 TEST(MotionFileBadArg, WrongFormatAndVersion) {
   const auto p = WriteText("b.json", R"({"format":"other","version":1})");
   EXPECT_THAT(ErrorOf([&] { ReadMotion(p); }), HasSubstr("key format"));

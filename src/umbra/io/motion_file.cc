@@ -109,6 +109,8 @@ Motion ReadMotion(const std::filesystem::path& path) {
     j = Json::parse(in);
   } catch (const Json::parse_error& e) {
     throw InputError(file, "byte " + std::to_string(e.byte), "not valid JSON");
+  } catch (const Json::exception& e) {  // e.g. a number beyond double (found by fuzzing)
+    throw InputError(file, "", std::string("not valid JSON: ") + e.what());
   }
   auto require = [&](const char* key) -> const Json& {
     if (!j.contains(key)) throw InputError(file, std::string("key ") + key, "missing");
