@@ -89,24 +89,22 @@ double SilhouetteError::Error(const Eigen::VectorXd& pose, const body::PartMask&
   }
   int64_t error = 0;
   const int level = std::clamp(scratch.level, 0, Levels() - 1);
-  if (level == 0) {
-    for (size_t c = 0; c < rig_->size(); ++c) {
-      renderer_.RenderCached((*rig_)[c], s.state, parts, s.caches[c], s.render, &s.spans,
-                             /*normalize=*/false);
-      error += image::CountShapeOfUnion(s.spans, foreground_[c], s.unions[c]).Xor();  // Eq. 4.26
-    }
-    return static_cast<double>(error);
-  }
-  if (s.coarse_caches.size() != coarse_.size()) {
+  if (level > 0 && s.coarse_caches.size() != coarse_.size()) {
     s.coarse_caches.assign(coarse_.size(), std::vector<render::PartSpanCache>(rig_->size()));
     s.coarse_unions.assign(coarse_.size(), std::vector<image::UnionScratch>(rig_->size()));
   }
-  const CoarseLevel& coarse = coarse_[level - 1];
+  // The level picks the renderer, the cameras, the foreground and the caches; the work is the
+  // same.
+  const render::SilhouetteRenderer& renderer = level == 0 ? renderer_ : coarse_renderer_;
+  const camera::Rig& cameras = rig(level);
+  const std::vector<image::ForegroundIndex>& foreground =
+      level == 0 ? foreground_ : coarse_[level - 1].foreground;
+  std::vector<render::PartSpanCache>& caches = level == 0 ? s.caches : s.coarse_caches[level - 1];
+  std::vector<image::UnionScratch>& unions = level == 0 ? s.unions : s.coarse_unions[level - 1];
   for (size_t c = 0; c < rig_->size(); ++c) {
-    coarse_renderer_.RenderCached(coarse.rig[c], s.state, parts, s.coarse_caches[level - 1][c],
-                                  s.render, &s.spans, /*normalize=*/false);
-    error += image::CountShapeOfUnion(s.spans, coarse.foreground[c], s.coarse_unions[level - 1][c])
-                 .Xor();  // Eq. 4.26 at the coarse level
+    renderer.RenderCached(cameras[c], s.state, parts, caches[c], s.render, &s.spans,
+                          /*normalize=*/false);
+    error += image::CountShapeOfUnion(s.spans, foreground[c], unions[c]).Xor();  // Eq. 4.26
   }
   return static_cast<double>(error);
 }
