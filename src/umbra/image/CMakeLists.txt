@@ -2,13 +2,13 @@
 # hot-path shape error of rendered spans against a foreground index (Eq. 4.20-4.26).
 umbra_add_module(image
   SOURCES mask.cc row_spans.cc morphology.cc components.cc foreground_index.cc bit_mask.cc
-    background_model.cc codebook_model.cc segmenter.cc clip_check.cc
+    background_model.cc codebook_model.cc segmenter.cc clip_check.cc image_file.cc
   DEPS umbra::util opencv_core Eigen3::Eigen
   PRIVATE_DEPS ${OpenCV_LIBS})
 
 umbra_add_test(umbra_image_test
   SOURCES mask_test.cc mask_badarg_test.cc background_model_test.cc codebook_model_test.cc
-    segmenter_test.cc segmenter_badarg_test.cc
+    segmenter_test.cc segmenter_badarg_test.cc image_file_test.cc
   DEPS umbra::image ${OpenCV_LIBS} GTest::gmock)
 
 # Bit-packed rows count pixels with popcount; without -mpopcnt GCC calls a slow libgcc routine.

@@ -22,7 +22,12 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view byt
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
-  if (ec) throw InputError(path.string(), "", "cannot be replaced: " + ec.message());
+  if (ec) {
+    // e.g. the target is a folder: leave no temporary file behind.
+    std::error_code ignored;
+    std::filesystem::remove(tmp, ignored);
+    throw InputError(path.string(), "", "cannot be replaced: " + ec.message());
+  }
 }
 
 std::string ReadWholeFile(const std::filesystem::path& path) {
