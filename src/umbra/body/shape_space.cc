@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::body {
@@ -809,10 +810,7 @@ void ShapeSpace::Save(const std::filesystem::path& path) const {
     std::error_code ec;
     std::filesystem::create_directories(path.parent_path(), ec);
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path.string(), "", "cannot open for writing");
-  out << o.str();
-  if (!out) throw InputError(path.string(), "", "error while writing");
+  WriteFileAtomically(path, o.str());
 }
 
 ShapeSpace ShapeSpace::Load(const std::filesystem::path& path) {

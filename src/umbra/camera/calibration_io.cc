@@ -15,6 +15,7 @@
 #include <utility>
 #include <vector>
 
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 #include "umbra/util/toml_file.h"
 
@@ -249,6 +250,8 @@ cv::FileStorage OpenRead(const fs::path& path) {
   return file;
 }
 
+// A FileStorage that writes to memory in the format of the path's extension; SaveWritten then
+// writes its text to the path atomically (never a half-written calibration after a kill).
 cv::FileStorage OpenWrite(const fs::path& path) {
   const std::string ext = path.extension().string();
   if (ext != ".xml" && ext != ".yml" && ext != ".yaml" && ext != ".json") {
@@ -258,12 +261,23 @@ cv::FileStorage OpenWrite(const fs::path& path) {
   RequireParentDir(path);
   cv::FileStorage file;
   try {
-    file.open(path.string(), cv::FileStorage::WRITE);
+    // With MEMORY the name only chooses the format, by its extension.
+    file.open(path.filename().string(), cv::FileStorage::WRITE | cv::FileStorage::MEMORY);
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), "", "cannot write: " + e.err);
   }
   if (!file.isOpened()) throw InputError(path.string(), "", "cannot open for writing");
   return file;
+}
+
+void SaveWritten(const fs::path& path, cv::FileStorage& file) {
+  std::string text;
+  try {
+    text = file.releaseAndGetString();
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string(), "", "cannot write: " + e.err);
+  }
+  WriteFileAtomically(path, text);
 }
 
 bool IsNumber(const cv::FileNode& n) { return n.isInt() || n.isReal(); }
@@ -605,7 +619,7 @@ void WriteOpenCvCalibration(const fs::path& path, const Camera& camera) {
   file << "distortion_coefficients" << DistortionRow(camera.distortion());
   file << "rotation_vectors" << ToCv(camera.RotationVector());
   file << "translation_vectors" << ToCv(camera.translation());
-  file.release();
+  SaveWritten(path, file);
 }
 
 Rig ReadEasyMocap(const fs::path& intri_path, const fs::path& extri_path,
@@ -686,8 +700,8 @@ void WriteEasyMocap(const fs::path& intri_path, const fs::path& extri_path, cons
     extri << "Rot_" + n << ToCv(c.rotation());
     extri << "T_" + n << ToCv(c.translation() / kMetresToMm);
   }
-  intri.release();
-  extri.release();
+  SaveWritten(intri_path, intri);
+  SaveWritten(extri_path, extri);
 }
 
 Rig ReadPose2Sim(const fs::path& path) {
@@ -748,10 +762,9 @@ void WritePose2Sim(const fs::path& path, const Rig& rig) {
   }
   root.insert("metadata", toml::table{{"adjusted", false}, {"error", 0.0}});
   RequireParentDir(path);
-  std::ofstream out(path);
-  if (!out) throw InputError(path.string(), "", "cannot open for writing");
+  std::ostringstream out;
   out << root << "\n";
-  if (!out) throw InputError(path.string(), "", "write failed");
+  WriteFileAtomically(path, out.str());
 }
 
 Rig ReadRig(const fs::path& path, std::optional<ImageSize> image_size) {

@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::io {
@@ -631,12 +632,7 @@ void WriteBvh(const std::filesystem::path& path, const BvhMotion& motion) {
     out += '\n';
   }
 
-  const std::string target = path.string();
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file) throw InputError(target, "", "cannot open for writing");
-  file.write(out.data(), static_cast<std::streamsize>(out.size()));
-  file.close();
-  if (!file) throw InputError(target, "", "error while writing (disk full?)");
+  WriteFileAtomically(path, out);
 }
 
 std::vector<Eigen::Isometry3d> BvhGlobalTransforms(const BvhMotion& motion, int frame) {

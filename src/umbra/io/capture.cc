@@ -19,6 +19,7 @@
 #include "umbra/body/surface.h"
 #include "umbra/camera/calibration_io.h"
 #include "umbra/io/motion_file.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 #include "umbra/util/toml_file.h"
 
@@ -85,10 +86,7 @@ void WriteText(const fs::path& path, const std::string& text) {
     std::error_code ec;
     fs::create_directories(path.parent_path(), ec);
   }
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw InputError(path.string(), "", "cannot open for writing");
-  out << text;
-  if (!out) throw InputError(path.string(), "", "error while writing");
+  WriteFileAtomically(path, text);
 }
 
 // ---- reading --------------------------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "umbra/body/skeleton.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::io {
@@ -136,9 +137,14 @@ JointTrack ReadJointTrack(const std::filesystem::path& path) {
 }
 
 void WriteJointTrack(const std::filesystem::path& path, const JointTrack& track) {
-  JointTrackWriter writer(path, track.names);
-  for (int f = 0; f < track.num_frames(); ++f)
-    writer.Write(track.frames[f], track.times[f], track.positions[f]);
+  // The same bytes as JointTrackWriter's, but written whole and atomically.
+  std::string text = Header(track.names) + '\n';
+  for (int f = 0; f < track.num_frames(); ++f) {
+    UMBRA_CHECK(track.positions[f].cols() == static_cast<long>(track.names.size()),
+                "joint count mismatch");
+    text += Row(track.frames[f], track.times[f], track.positions[f]) + '\n';
+  }
+  WriteFileAtomically(path, text);
 }
 
 JointTrackWriter::JointTrackWriter(const std::filesystem::path& path,

@@ -7,6 +7,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/math/rotation.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::io {
@@ -94,10 +95,7 @@ void WriteMotion(const std::filesystem::path& path, const Motion& motion) {
     frames.push_back(std::vector<double>(v.data(), v.data() + v.size()));
   }
   j["frames"] = frames;
-  std::ofstream out(path);
-  if (!out) throw InputError(path.string(), "", "cannot open for writing");
-  out << j.dump(1) << '\n';
-  if (!out) throw InputError(path.string(), "", "write failed");
+  WriteFileAtomically(path, j.dump(1) + '\n');
 }
 
 Motion ReadMotion(const std::filesystem::path& path) {

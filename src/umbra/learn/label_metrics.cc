@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "umbra/image/image_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
@@ -179,8 +179,7 @@ void WriteConfusionImage(const LabelEvaluation& e, const std::filesystem::path& 
   std::snprintf(caption, sizeof caption, "%s: accuracy %.1f %% over %d frames (rows: truth)",
                 e.track.c_str(), 100 * e.accuracy(), e.frames);
   cv::putText(img, caption, {8, img.rows - 12}, font, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  if (!cv::imwrite(path.string(), img))
-    throw InputError(path.string(), "", "cannot write the confusion image");
+  image::WriteImageAtomically(path, img);
 }
 
 }  // namespace umbra::learn

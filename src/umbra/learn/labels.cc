@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
@@ -96,17 +97,6 @@ void CheckLabelName(const std::string& label, const fs::path& path, int line) {
                      "label '" + label + "' contains a comma or quote");
 }
 
-void WriteAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw InputError(path.string(), "", "cannot write the labels file");
-  }
-  fs::rename(tmp, path);
-}
-
 bool IsRangeHeader(const CsvLine& h) {
   return Column(h, "label") >= 0 && Column(h, "first_frame") >= 0 && Column(h, "last_frame") >= 0;
 }
@@ -162,7 +152,7 @@ void WriteLabelRanges(const fs::path& path, const std::vector<LabelRange>& range
   for (const auto& r : ranges)
     text += r.track + "," + r.label + "," + std::to_string(r.first) + "," + std::to_string(r.last) +
             "\n";
-  WriteAtomically(path, text);
+  WriteFileAtomically(path, text);
 }
 
 FrameLabels RangesToFrames(const std::vector<LabelRange>& ranges, int first_frame, int count) {
@@ -241,7 +231,7 @@ void WriteFrameLabels(const fs::path& path, const FrameLabels& labels) {
     for (const auto& track : labels.labels) text += "," + track[i];
     text += "\n";
   }
-  WriteAtomically(path, text);
+  WriteFileAtomically(path, text);
 }
 
 FrameLabels ReadAnyLabels(const fs::path& path) {

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
@@ -219,14 +220,7 @@ void MotionGraph::Save(const fs::path& path) const {
       }
   put(kEndMagic, 8);
 
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(out.data(), static_cast<std::streamsize>(out.size()));
-    f.flush();
-    if (!f) throw InputError(path.string(), "", "cannot write the motion graph");
-  }
-  fs::rename(tmp, path);
+  WriteFileAtomically(path, out);
 }
 
 MotionGraph MotionGraph::Load(const fs::path& path) {

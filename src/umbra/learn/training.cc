@@ -10,6 +10,7 @@
 #include "umbra/io/bvh.h"
 #include "umbra/io/retarget.h"
 #include "umbra/sim/builtin_motion.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
@@ -66,8 +67,7 @@ Retargeted RetargetBvh(const fs::path& file, const TrainingOptions& o) {
                     {"bytes", bytes},
                     {"source_start_s", out.source_start_s},
                     {"source_fps", out.source_fps}};
-    std::ofstream(sidecar.string() + ".tmp") << s.dump(1) << "\n";
-    fs::rename(sidecar.string() + ".tmp", sidecar);
+    WriteFileAtomically(sidecar, s.dump(1) + "\n");
     // The motion file stores degrees: read back what later runs will read.
     out.motion = io::ReadMotion(cached);
   }

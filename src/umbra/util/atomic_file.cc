@@ -12,8 +12,11 @@ void WriteFileAtomically(const std::filesystem::path& path, std::string_view byt
   const std::filesystem::path tmp = path.string() + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw InputError(path.string(), "",
+                       "cannot open for writing (no such folder, or no permission)");
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    out.flush();
+    out.close();  // a full disk may show only when the last bytes are flushed
     if (!out) {
       std::error_code ignored;
       std::filesystem::remove(tmp, ignored);
