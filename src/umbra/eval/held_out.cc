@@ -4,10 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/image/image_file.h"
 #include "umbra/image/mask.h"
 #include "umbra/image/segmenter.h"
 #include "umbra/io/run_files.h"
@@ -162,11 +162,7 @@ void WriteHeldOutPlot(const std::filesystem::path& path, const HeldOutResult& re
                 result.camera.c_str(), result.used_by_tracking ? " (used by tracking)" : "",
                 result.iou_mean, result.scored_frames);
   cv::putText(img, title, {kLeft, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", img, bytes))
-    throw InputError(path.string(), "", "cannot encode the plot image");
-  WriteFileAtomically(path,
-                      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+  image::WriteImageAtomically(path, img);
 }
 
 }  // namespace umbra::eval

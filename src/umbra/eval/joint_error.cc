@@ -2,12 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "umbra/body/skeleton.h"
+#include "umbra/image/image_file.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::eval {
@@ -76,8 +77,7 @@ ErrorSummary CompareJointTracks(const io::JointTrack& truth, const io::JointTrac
 }
 
 void WriteErrorCsv(const std::filesystem::path& path, const ErrorSummary& summary) {
-  std::ofstream out(path);
-  if (!out) throw InputError(path.string(), "", "cannot open for writing");
+  std::ostringstream out;
   const bool fits = std::any_of(summary.frames.begin(), summary.frames.end(),
                                 [](const FrameError& f) { return !std::isnan(f.estimate_px); });
   out << "frame,time_s,mean_mm,max_mm,worst_joint" << (fits ? ",estimate_px,truth_px" : "") << "\n";
@@ -94,6 +94,7 @@ void WriteErrorCsv(const std::filesystem::path& path, const ErrorSummary& summar
     }
     out << '\n';
   }
+  WriteFileAtomically(path, out.str());
 }
 
 void WriteErrorPlot(const std::filesystem::path& path, const ErrorSummary& summary,
@@ -138,8 +139,7 @@ void WriteErrorPlot(const std::filesystem::path& path, const ErrorSummary& summa
   std::snprintf(legend, sizeof legend, "%s   mean %.1f mm (blue), max %.1f mm (red)", title.c_str(),
                 summary.mean_mm, summary.max_mm);
   cv::putText(img, legend, {kLeft + 120, 22}, cv::FONT_HERSHEY_SIMPLEX, 0.5, black, 1, cv::LINE_AA);
-  if (!cv::imwrite(path.string(), img))
-    throw InputError(path.string(), "", "cannot write the plot image");
+  image::WriteImageAtomically(path, img);
 }
 
 nlohmann::json ToJson(const ErrorSummary& s) {

@@ -1,9 +1,10 @@
 #include "umbra/experiment/activities.h"
 
-#include <fstream>
 #include <set>
+#include <sstream>
 
 #include "umbra/learn/training.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::experiment {
@@ -148,7 +149,7 @@ ActivitiesResult RunActivities(const ActivitiesOptions& o) {
   learn::WriteConfusionImage(r.smoothed, o.out / "confusion.png");
   learn::WriteConfusionImage(r.raw, o.out / "confusion_raw.png");
 
-  std::ofstream md(o.out / "results.md");
+  std::ostringstream md;
   md << "# Activity recognition (" << r.mode << ")\n\n"
      << "train: " << o.train.string() << (o.test.empty() ? "" : ", test: " + o.test.string())
      << "\n\n";
@@ -182,7 +183,8 @@ ActivitiesResult RunActivities(const ActivitiesOptions& o) {
      << learn::ConfusionTable(r.smoothed) << "\n## Nearest neighbour\n\n"
      << learn::ScoreTable(r.raw) << "\n"
      << learn::ConfusionTable(r.raw);
-  std::ofstream(o.out / "results.json") << ToJson(r).dump(1) << "\n";
+  WriteFileAtomically(o.out / "results.md", md.str());
+  WriteFileAtomically(o.out / "results.json", ToJson(r).dump(1) + "\n");
   return r;
 }
 

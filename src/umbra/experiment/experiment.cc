@@ -2,17 +2,18 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <fstream>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
 
 #include "umbra/eval/joint_error.h"
+#include "umbra/image/image_file.h"
 #include "umbra/io/load_motion.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/sim/builtin_motion.h"
 #include "umbra/sim/studio.h"
 #include "umbra/track/tracker.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::experiment {
@@ -149,7 +150,7 @@ void Plot(const std::vector<const RunResult*>& runs, const std::string& title, b
   }
   cv::putText(img, title + (use_max ? ": max joint error (mm)" : ": mean joint error (mm)"),
               {kLeft, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
-  cv::imwrite(path.string(), img);
+  image::WriteImageAtomically(path, img);
 }
 
 }  // namespace
@@ -232,17 +233,19 @@ std::vector<RunResult> RunExperiments(const ExperimentOptions& o) {
   if (o.progress) o.progress("done", done, static_cast<int>(jobs.size()));
 
   // Report: table, CSV, plots per experiment and clip.
-  std::ofstream(o.out / "results.md")
-      << "# umbra experiments (thesis 4.6.1)\n\n"
-      << o.frames << " frames, " << o.budget << " evaluations per frame, seed " << o.seed << "\n\n"
-      << ResultsTable(results);
-  std::ofstream csv(o.out / "results.csv");
+  std::ostringstream md;
+  md << "# umbra experiments (thesis 4.6.1)\n\n"
+     << o.frames << " frames, " << o.budget << " evaluations per frame, seed " << o.seed << "\n\n"
+     << ResultsTable(results);
+  WriteFileAtomically(o.out / "results.md", md.str());
+  std::ostringstream csv;
   csv << "experiment,clip,strategy,set,cameras,frames,mean_mm,max_mm,evaluations_per_frame,"
          "seconds_per_frame\n";
   for (const auto& r : results)
     csv << r.experiment << ',' << r.clip << ',' << r.strategy << ',' << r.set << ',' << r.cameras
         << ',' << r.frames << ',' << r.mean_mm << ',' << r.max_mm << ',' << r.evaluations_per_frame
         << ',' << r.seconds_per_frame << '\n';
+  WriteFileAtomically(o.out / "results.csv", csv.str());
   std::map<std::string, std::vector<const RunResult*>> groups;
   for (const auto& r : results) groups[r.experiment + "_" + r.clip].push_back(&r);
   for (const auto& [name, group] : groups) {

@@ -3,17 +3,18 @@
 #include <charconv>
 #include <cstdio>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "umbra/eval/joint_error.h"
+#include "umbra/image/image_file.h"
 #include "umbra/io/capture.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/learn/sequence.h"
 #include "umbra/learn/training.h"
 #include "umbra/sim/studio.h"
 #include "umbra/track/tracker.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::experiment {
@@ -101,7 +102,7 @@ void Plot(const eval::ErrorSummary& plain, const eval::ErrorSummary& self,
               cv::LINE_AA);
   cv::putText(img, "mean joint error (mm) per frame", {kLeft, 25}, cv::FONT_HERSHEY_SIMPLEX, 0.5,
               {0, 0, 0}, 1, cv::LINE_AA);
-  cv::imwrite(path.string(), img);
+  image::WriteImageAtomically(path, img);
 }
 
 }  // namespace
@@ -219,8 +220,8 @@ MotionModelResult RunMotionModel(const MotionModelOptions& o) {
                 r.known, r.no_motion, r.unknown, r.reduced_fraction, r.evaluations_ratio,
                 r.error_ratio, r.graph_vertices);
   md << line;
-  std::ofstream(self_dir / "results.md") << md.str();
-  std::ofstream(self_dir / "results.json") << ToJson(r).dump(1) << "\n";
+  WriteFileAtomically(self_dir / "results.md", md.str());
+  WriteFileAtomically(self_dir / "results.json", ToJson(r).dump(1) + "\n");
   (void)plain;
   return r;
 }

@@ -9,8 +9,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "umbra/body/skeleton.h"
+#include "umbra/image/image_file.h"
 #include "umbra/observe/foreground.h"
-#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::exporting {
@@ -42,14 +42,6 @@ std::vector<std::vector<cv::Point>> Contours(const image::Mask& mask) {
   cv::Mat m = mask.ToMat();
   cv::findContours(m, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
   return contours;
-}
-
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes))
-    throw InputError(path.string(), "", "cannot encode the PNG image");
-  WriteFileAtomically(path,
-                      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 // The message of an InputError without its "source, where: " prefix.
@@ -278,7 +270,7 @@ void OverlayWriter::WriteFrame(int frame, const Eigen::VectorXd& pose,
     const cv::Mat drawn = painter_->Draw(
         image, static_cast<int>(i), pose, foreground ? &(*foreground)[i] : nullptr,
         cam.name + "  frame " + std::to_string(frame), file + ", frame " + std::to_string(frame));
-    WritePng(FramePath(cam.name, frame), drawn);
+    image::WriteImageAtomically(FramePath(cam.name, frame), drawn);
   }
 }
 
@@ -370,7 +362,7 @@ OverlayFiles OverlayWriter::Finish(const std::vector<int>& frames, double fps, i
   cv::Mat sheet;
   cv::vconcat(sheet_rows_images, sheet);
   files.contact_sheet = out_ / "contact_sheet.png";
-  WritePng(files.contact_sheet, sheet);
+  image::WriteImageAtomically(files.contact_sheet, sheet);
   return files;
 }
 

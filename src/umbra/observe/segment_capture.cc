@@ -6,12 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <sstream>
 
 #include "umbra/image/components.h"
+#include "umbra/image/image_file.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
@@ -32,14 +32,6 @@ bool IsInside(const fs::path& inner, const fs::path& outer) {
     if (ai == a.end() || *ai != *bi) return false;
   }
   return true;
-}
-
-void WritePng(const fs::path& path, const cv::Mat& image) {
-  std::vector<uchar> bytes;
-  if (!cv::imencode(".png", image, bytes))
-    throw InputError(path.string(), "", "could not encode the PNG image");
-  WriteFileAtomically(path,
-                      std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
 double Iou(const image::Mask& a, const image::Mask& b) {
@@ -183,7 +175,8 @@ SegmentCaptureSummary SegmentCapture(const io::Capture& capture, const fs::path&
       const image::Mask mask = segmenters[k]->Segment(image, frame, where);
       acc[k].seconds +=
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      WritePng(mask_dirs[k] / io::FormatFramePath("%06d.png", frame), mask.ToMat());
+      image::WriteImageAtomically(mask_dirs[k] / io::FormatFramePath("%06d.png", frame),
+                                  mask.ToMat());
 
       Accumulator& a = acc[k];
       ++a.frames;
@@ -245,7 +238,7 @@ SegmentCaptureSummary SegmentCapture(const io::Capture& capture, const fs::path&
   }
   cv::Mat contact;
   cv::vconcat(sheet_rows, contact);
-  WritePng(s.contact_sheet, contact);
+  image::WriteImageAtomically(s.contact_sheet, contact);
 
   nlohmann::json j;
   j["method"] = s.method;

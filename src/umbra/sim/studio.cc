@@ -14,6 +14,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/body/shape_space.h"
+#include "umbra/image/image_file.h"
 #include "umbra/io/bvh.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/load_motion.h"
@@ -885,8 +886,7 @@ void Save(const fs::path& path, const cv::Mat& image) {
   std::vector<int> params;
   if (path.extension() == ".jpg") params = {cv::IMWRITE_JPEG_QUALITY, kJpegQuality};
   if (path.extension() == ".png") params = {cv::IMWRITE_PNG_COMPRESSION, 1};
-  if (!cv::imwrite(path.string(), image, params))
-    throw InputError(path.string(), "", "cannot write the image");
+  image::WriteImageAtomically(path, image, params);
 }
 
 // Prepares the output folder: it must not exist, be empty, or hold an earlier capture.

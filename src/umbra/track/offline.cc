@@ -208,8 +208,7 @@ TrackSummary TrackOffline(const io::Capture& capture, const fs::path& out,
   }
   for (const char* name : {"joints.csv", "estimates.bin", "stats.csv"})
     fs::rename(out / (std::string(name) + ".tmp"), out / name);
-  io::WriteMotion(out / "motion.json.tmp", motion);
-  fs::rename(out / "motion.json.tmp", out / "motion.json");
+  io::WriteMotion(out / "motion.json", motion);  // atomically
   io::WriteBvh(out / "motion.bvh", io::MotionToBvh(motion));
   io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(motion), motion.fps);
 

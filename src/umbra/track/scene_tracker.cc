@@ -13,6 +13,7 @@
 #include "umbra/body/kinematics.h"
 #include "umbra/environment/layers.h"
 #include "umbra/export/overlay.h"
+#include "umbra/image/image_file.h"
 #include "umbra/image/morphology.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
@@ -290,13 +291,19 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
 
     // With overlays, the layers as pictures too (grey blocked, white foreground kept, red
     // foreground removed as not human): out/layers/<camera>/<frame>.png.
-    if (!painters.empty() && options.layers)
-      for (int c = 0; c < cams; ++c) {
-        const fs::path dir = out / "layers" / names[c];
-        fs::create_directories(dir);
-        cv::imwrite((dir / (io::FormatFramePath("%06d", frame) + ".png")).string(),
-                    environment::LayersPicture(layers[c]));
+    if (!painters.empty() && options.layers) {
+      try {
+        for (int c = 0; c < cams; ++c) {
+          const fs::path dir = out / "layers" / names[c];
+          fs::create_directories(dir);
+          image::WriteImageAtomically(dir / (io::FormatFramePath("%06d", frame) + ".png"),
+                                      environment::LayersPicture(layers[c]));
+        }
+      } catch (const std::exception& e) {
+        summary.warnings.push_back(std::string("overlays turned off: ") + e.what());
+        painters.clear();
       }
+    }
     estimate::FrameResult last;
     for (size_t k = 0; k < people.size(); ++k) {
       Person& p = *people[k];
@@ -364,8 +371,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
                                         k == 0 ? names[c] + " frame " + std::to_string(frame) : "");
           const fs::path path =
               out / "overlays" / names[c] / (io::FormatFramePath("%06d", frame) + ".png");
-          if (!cv::imwrite(path.string(), picture))
-            throw InputError(path.string(), "", "cannot write the overlay");
+          image::WriteImageAtomically(path, picture);
         }
       } catch (const std::exception& e) {
         summary.warnings.push_back(std::string("overlays turned off: ") + e.what());
@@ -376,8 +382,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   }
   summary.frames = count;
   for (const auto& p : people) {
-    io::WriteMotion(p->out / "motion.json.tmp", p->motion);
-    fs::rename(p->out / "motion.json.tmp", p->out / "motion.json");
+    io::WriteMotion(p->out / "motion.json", p->motion);  // atomically, as every writer
     io::WriteBvh(p->out / "motion.bvh", io::MotionToBvh(p->motion));
     io::WriteTrc(p->out / "motion.trc", io::ComputeJointTrack(p->motion), p->motion.fps);
   }

@@ -246,8 +246,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
       init.first_frame = start;
       init.shape = r.shape;
       init.poses = {r.pose};
-      io::WriteMotion(out / "init.json.tmp", init);
-      fs::rename(out / "init.json.tmp", init_file);
+      io::WriteMotion(init_file, init);  // atomically: a resume reads it back
       shape = r.shape;
       pose = body::ParameterSet::Tracking().ConvertTo(r.pose, set);
       summary.init_seconds = r.seconds;
@@ -325,10 +324,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
     m.first_frame = start + count - static_cast<int>(m.poses.size());
     return m;
   };
-  auto write_motion = [&] {
-    io::WriteMotion(out / "motion.json.tmp", ascending());
-    fs::rename(out / "motion.json.tmp", out / "motion.json");
-  };
+  auto write_motion = [&] { io::WriteMotion(out / "motion.json", ascending()); };
   // Overlays are a view of the work, never a reason to lose it: any failure to draw them turns
   // them off with a warning and tracking goes on.
   std::unique_ptr<exporting::OverlayWriter> overlays;
@@ -347,13 +343,19 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   learn::ChangeDetector change(options.change_threshold, options.change_pixels_per_megapixel);
   std::unique_ptr<learn::ActivityRecognizer> recognizer;
   std::vector<learn::FrameMatch> matches;
+  // labels_raw.csv grows by one flushed row per frame, as joints.csv and stats.csv do. A run with
+  // --motion-model is never resumed (refused above), so it always starts afresh like theirs on a
+  // fresh run; labels.csv, the smoothed result, is written whole and atomically at the end.
   std::unique_ptr<std::ofstream> raw_labels;
+  const fs::path raw_labels_path = out / "labels_raw.csv";
   if (learned && learned->graph().has_labels()) {
     recognizer = std::make_unique<learn::ActivityRecognizer>(learned->graph());
-    raw_labels = std::make_unique<std::ofstream>(out / "labels_raw.csv", std::ios::trunc);
+    raw_labels = std::make_unique<std::ofstream>(raw_labels_path, std::ios::trunc);
     *raw_labels << "frame";
     for (const auto& t : learned->graph().tracks()) *raw_labels << "," << t.name;
     *raw_labels << "\n";
+    raw_labels->flush();
+    if (!*raw_labels) throw InputError(raw_labels_path.string(), "", "cannot open for writing");
   }
   estimate::Estimator* previous = estimator.get();
   const int resumed = done;
@@ -463,6 +465,8 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
                                         : learned->graph().tracks()[t].classes[labels[t]]);
         *raw_labels << "\n";
         raw_labels->flush();
+        if (!*raw_labels)
+          throw InputError(raw_labels_path.string(), "", "write failed (disk full?)");
       }
     }
     estimates.Write({.frame = frame, .error = r.estimate_error, .pose = r.estimate});
@@ -514,8 +518,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   const io::Motion forwards = ascending();
   if (backward) {
     // joints.csv was appended from the last frame down; readers expect rising frame numbers.
-    io::WriteJointTrack(out / "joints.csv.tmp", io::ComputeJointTrack(forwards));
-    fs::rename(out / "joints.csv.tmp", out / "joints.csv");
+    io::WriteJointTrack(out / "joints.csv", io::ComputeJointTrack(forwards));  // atomically
   }
   io::WriteBvh(out / "motion.bvh", io::MotionToBvh(forwards));
   io::WriteTrc(out / "motion.trc", io::ComputeJointTrack(forwards), motion.fps);
