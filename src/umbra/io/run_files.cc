@@ -41,6 +41,19 @@ nlohmann::json ReadRunSettings(const std::filesystem::path& path) {
 void CheckSameRunSettings(const std::filesystem::path& path, const nlohmann::json& previous,
                           const nlohmann::json& current) {
   for (const auto& [key, value] : current.items()) {
+    if (key == kCaptureDigestKey) {
+      // Runs of an umbra before the digest have no such key: they still resume (on the path's
+      // word alone, as they always did).
+      if (!previous.contains(key)) continue;
+      if (previous[key] != value)
+        throw InputError(path.string(), "key " + key,
+                         "the capture changed since the run began (capture.toml, a calibration "
+                         "or the frames of the run differ: digest " +
+                             previous[key].dump() + " then, " + value.dump() +
+                             " now); cannot resume: track it afresh without --resume, or into "
+                             "another --out");
+      continue;
+    }
     const nlohmann::json before = previous.value(key, nlohmann::json());
     if (before != value)
       throw InputError(path.string(), "key " + key,

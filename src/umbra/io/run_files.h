@@ -27,8 +27,13 @@ namespace umbra::io {
 void WriteRunSettings(const std::filesystem::path& path, const nlohmann::json& settings);
 // Reads them back. Throws InputError(path) when the file is missing or is not JSON.
 nlohmann::json ReadRunSettings(const std::filesystem::path& path);
+// The key of run.json holding the capture's content digest (capture_digest.h).
+inline constexpr const char* kCaptureDigestKey = "capture_digest";
+
 // Throws InputError(path, "key K") for the first key of `current` whose value differs from
 // `previous`'s (a missing key counts as null), naming both values: the run cannot be resumed.
+// kCaptureDigestKey is the exception to the null rule: a `previous` without it (a run of an older
+// umbra) skips that check; a differing digest says that the capture changed since the run began.
 void CheckSameRunSettings(const std::filesystem::path& path, const nlohmann::json& previous,
                           const nlohmann::json& current);
 

@@ -213,6 +213,22 @@ TEST(RunSettings, RoundTripAndMismatchNamesTheKey) {
   EXPECT_THAT(message, HasSubstr("earlier run used 3, this one 4"));
 }
 
+TEST(RunSettings, CaptureDigestIsCheckedWhenTheEarlierRunRecordedIt) {
+  const auto dir = testing::ScratchDir("run_settings_digest");
+  const nlohmann::json now = {{"seed", 3}, {kCaptureDigestKey, "00000000000000aa"}};
+  EXPECT_NO_THROW(CheckSameRunSettings(dir / "run.json", now, now));
+  // A run of an umbra before the digest: no key, no check (every other key still counts).
+  EXPECT_NO_THROW(CheckSameRunSettings(dir / "run.json", {{"seed", 3}}, now));
+  EXPECT_THROW(CheckSameRunSettings(dir / "run.json", {{"seed", 4}}, now), InputError);
+  const std::string message = testing::InputErrorOf([&] {
+    CheckSameRunSettings(dir / "run.json", {{"seed", 3}, {kCaptureDigestKey, "00000000000000bb"}},
+                         now);
+  });
+  EXPECT_THAT(message, HasSubstr("run.json, key capture_digest"));
+  EXPECT_THAT(message, HasSubstr("the capture changed since the run began"));
+  EXPECT_THAT(message, HasSubstr("cannot resume"));
+}
+
 TEST(RunSettingsBadArg, MissingOrNotJson) {
   const auto dir = testing::ScratchDir("run_settings_bad");
   EXPECT_THAT(testing::InputErrorOf([&] { ReadRunSettings(dir / "run.json"); }),

@@ -17,6 +17,7 @@
 #include "umbra/export/overlay.h"
 #include "umbra/image/mask.h"
 #include "umbra/initialize/initializer.h"
+#include "umbra/io/capture_digest.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
 #include "umbra/io/retarget.h"
@@ -77,6 +78,7 @@ nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& o, in
                            const std::vector<std::string>& cameras) {
   Json j;
   j["capture"] = fs::absolute(capture.root).lexically_normal().string();
+  j[io::kCaptureDigestKey] = io::CaptureDigest(capture, start, count);
   j["strategy"] = o.strategy;
   j["set"] = o.set;
   j["cameras"] = cameras;

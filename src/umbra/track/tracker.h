@@ -186,7 +186,9 @@ TrackSummary TrackPass(const io::Capture& capture, const std::filesystem::path& 
 // evaluations, restarts, retries, out, trc, warnings, and contact_sheet with overlays.
 nlohmann::json ToJson(const TrackSummary& summary);
 
-// The settings of a run as run.json records them; a resume must match them.
+// The settings of a run as run.json records them; a resume must match them. They include the
+// capture's content digest (io::CaptureDigest of the run's frames, key capture_digest), so a
+// capture replaced at the same path is not resumed.
 nlohmann::json RunSettings(const io::Capture& capture, const TrackOptions& options, int start,
                            int count, const std::vector<std::string>& cameras);
 

@@ -11,8 +11,10 @@
 #include "umbra/body/shape_space.h"
 #include "umbra/estimate/strategy.h"
 #include "umbra/eval/joint_error.h"
+#include "umbra/io/capture_digest.h"
 #include "umbra/io/joint_track.h"
 #include "umbra/io/motion_file.h"
+#include "umbra/io/run_files.h"
 #include "umbra/io/trc.h"
 #include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
@@ -110,6 +112,17 @@ std::string StatsWithoutSeconds(const fs::path& p) {
   return out;
 }
 
+// Rewrites run.json of a run as a run of `frames` frames would have begun it (its frame count and
+// the capture digest of those frames), so that a resume continues a shorter run as if it had
+// been interrupted.
+void RecordAsLongerRun(const fs::path& out, const io::Capture& capture, int frames) {
+  nlohmann::json settings = io::ReadRunSettings(out / "run.json");
+  settings["frames"] = frames;
+  settings[io::kCaptureDigestKey] =
+      io::CaptureDigest(capture, settings["start"].get<int>(), frames);
+  io::WriteRunSettings(out / "run.json", settings);
+}
+
 // Runs `o` for four frames in one go and as two frames plus a resume; the outputs must be equal.
 // Returns the folder of the uninterrupted run.
 fs::path ExpectResumedRunEqualsUninterruptedRun(TrackOptions o, const std::string& name) {
@@ -128,14 +141,7 @@ fs::path ExpectResumedRunEqualsUninterruptedRun(TrackOptions o, const std::strin
   EXPECT_THROW(Track(capture, parts, resume), InputError);  // frames differ: 2 vs 4
   // ...so the interruption is simulated on a run started with the same settings: rewrite its
   // run.json as the four-frame run would have, then resume.
-  {
-    std::string settings = Slurp(parts / "run.json");
-    const auto pos = settings.find("\"frames\": 2");
-    EXPECT_NE(pos, std::string::npos);
-    if (pos == std::string::npos) return whole;
-    settings.replace(pos, 11, "\"frames\": 4");
-    std::ofstream(parts / "run.json") << settings;
-  }
+  RecordAsLongerRun(parts, capture, 4);
   const TrackSummary s = Track(capture, parts, resume);
   EXPECT_EQ(s.resumed_frames, 2);
   EXPECT_EQ(Slurp(whole / "joints.csv"), Slurp(parts / "joints.csv"));
@@ -184,6 +190,33 @@ TEST(Tracker, ResumeRestoresTheRetriesErrors) {
   for (std::string line; std::getline(stats, line); ++row)
     if (row >= 2) retried_after_resume += line.back() == '1';
   EXPECT_GT(retried_after_resume, 0);
+}
+
+TEST(TrackerBadArg, ResumeRefusesACaptureReplacedAtTheSamePath) {
+  const fs::path dir = testing::CleanWalkRecording("tracker_replaced_capture", 3, 3);
+  TrackOptions o = Small();
+  o.frames = 2;
+  const fs::path out = testing::ScratchDir("tracker_replaced_out");
+  Track(io::ReadCapture(dir), out, o);
+  // Another image for the run's second frame, at the same path.
+  const io::Capture capture = io::ReadCapture(dir);
+  const auto frame_file = [&](int frame) {
+    return capture.Resolve(io::FormatFramePath(capture.cameras[0].images, frame));
+  };
+  const std::string first = ReadWholeFile(frame_file(capture.first_frame));
+  ASSERT_NE(first, ReadWholeFile(frame_file(capture.first_frame + 1)));
+  WriteFileAtomically(frame_file(capture.first_frame + 1), first);
+  TrackOptions resume = o;
+  resume.resume = true;
+  const std::string message =
+      testing::InputErrorOf([&] { Track(io::ReadCapture(dir), out, resume); });
+  EXPECT_THAT(message, ::testing::HasSubstr("run.json, key capture_digest"));
+  EXPECT_THAT(message, ::testing::HasSubstr("the capture changed since the run began"));
+  // A run.json of an older umbra has no digest: it resumes on the path's word, as it always did.
+  nlohmann::json settings = io::ReadRunSettings(out / "run.json");
+  settings.erase(io::kCaptureDigestKey);
+  io::WriteRunSettings(out / "run.json", settings);
+  EXPECT_EQ(Track(io::ReadCapture(dir), out, resume).resumed_frames, 2);
 }
 
 TEST(Tracker, WritesOverlaysAndTheTrcWithoutChangingTheResult) {
@@ -304,9 +337,7 @@ TEST(Tracker, InitialisesACaptureWithoutInitialPoseAndResumesWithTheSameShape) {
   EXPECT_LT(e.mean_mm, 40.0);
   // The motion carries the shape found; a resume keeps it and does not initialise again.
   EXPECT_EQ(io::ReadMotion(out / "motion.json").shape.lengths, init.shape.lengths);
-  std::string settings = ReadWholeFile(out / "run.json");
-  settings.replace(settings.find("\"frames\": 1"), 11, "\"frames\": 2");
-  std::ofstream(out / "run.json") << settings;
+  RecordAsLongerRun(out, capture, 2);
   o.frames = 2;
   o.resume = true;
   const TrackSummary resumed = Track(capture, out, o);
