@@ -13,6 +13,7 @@ namespace umbra::io {
 namespace {
 
 constexpr char kCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'C', 'K', '4'};
+constexpr char kSceneCheckpointMagic[8] = {'U', 'M', 'B', 'R', 'A', 'S', 'C', '1'};
 constexpr char kEstimatesMagic[8] = {'U', 'M', 'B', 'R', 'A', 'E', 'S', '1'};
 constexpr const char* kStatsHeader =
     "frame,evaluations,seconds,survival,best_error,layers,restarts,estimate_error,retried";
@@ -79,6 +80,10 @@ std::string EncodeCheckpoint(const Checkpoint& c) {
 
 Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& source) {
   std::int32_t header[3];
+  if (bytes.size() >= 8 && bytes.compare(0, 8, kSceneCheckpointMagic, 8) == 0)
+    throw InputError(source, "",
+                     "is the checkpoint of a scene run (several subjects, --appearance or "
+                     "--layers); resume it with the options it was started with");
   if (bytes.size() < 8 + sizeof header || bytes.compare(0, 8, kCheckpointMagic, 8) != 0)
     throw InputError(source, "", "not an umbra checkpoint (version 4); cannot resume");
   std::memcpy(header, bytes.data() + 8, sizeof header);
@@ -170,6 +175,88 @@ void WriteCheckpoint(const std::filesystem::path& path, const Checkpoint& checkp
 
 Checkpoint ReadCheckpoint(const std::filesystem::path& path) {
   return DecodeCheckpoint(ReadWholeFile(path), path.string());
+}
+
+std::string EncodeSceneCheckpoint(const SceneCheckpoint& c) {
+  UMBRA_CHECK(c.subjects.size() == c.people.size(), "one particle set per subject");
+  std::string out(kSceneCheckpointMagic, 8);
+  auto put_int = [&](std::int32_t v) { out.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  auto put_doubles = [&](const double* data, Eigen::Index n) {
+    out.append(reinterpret_cast<const char*>(data), sizeof(double) * n);
+  };
+  put_int(c.frame);
+  put_int(static_cast<std::int32_t>(c.people.size()));
+  for (size_t k = 0; k < c.people.size(); ++k) {
+    const Checkpoint& p = c.people[k];
+    const auto dim = p.states.rows(), n = p.states.cols();
+    UMBRA_CHECK(p.weights.size() == n && p.errors.size() == n, "one weight and error per particle");
+    put_int(static_cast<std::int32_t>(c.subjects[k].size()));
+    out += c.subjects[k];
+    put_int(static_cast<std::int32_t>(dim));
+    put_int(static_cast<std::int32_t>(n));
+    put_doubles(p.states.data(), p.states.size());
+    put_doubles(p.weights.data(), n);
+    put_doubles(p.errors.data(), n);
+  }
+  return out;
+}
+
+SceneCheckpoint DecodeSceneCheckpoint(const std::string& bytes, const std::string& source) {
+  if (bytes.size() >= 8 && bytes.compare(0, 8, kCheckpointMagic, 8) == 0)
+    throw InputError(source, "",
+                     "is the checkpoint of a one-person run (one subject, no --appearance or "
+                     "--layers); resume it with the options it was started with");
+  if (bytes.size() < 8 || bytes.compare(0, 8, kSceneCheckpointMagic, 8) != 0)
+    throw InputError(source, "", "not an umbra scene checkpoint (version 1); cannot resume");
+  size_t at = 8;
+  auto truncated = [&] {
+    return InputError(source, "", "truncated or damaged checkpoint; cannot resume");
+  };
+  auto get_int = [&] {
+    std::int32_t v = 0;
+    if (bytes.size() - at < sizeof v) throw truncated();
+    std::memcpy(&v, bytes.data() + at, sizeof v);
+    at += sizeof v;
+    return v;
+  };
+  auto get_doubles = [&](double* data, std::int64_t n) {
+    if (static_cast<std::uint64_t>(bytes.size() - at) / sizeof(double) <
+        static_cast<std::uint64_t>(n))
+      throw truncated();
+    std::memcpy(data, bytes.data() + at, sizeof(double) * n);
+    at += sizeof(double) * n;
+  };
+  SceneCheckpoint c;
+  c.frame = get_int();
+  const std::int32_t people = get_int();
+  if (people <= 0) throw truncated();
+  for (std::int32_t k = 0; k < people; ++k) {
+    const std::int32_t name = get_int();
+    if (name < 0 || bytes.size() - at < static_cast<size_t>(name)) throw truncated();
+    c.subjects.push_back(bytes.substr(at, name));
+    at += name;
+    const std::int64_t dim = get_int(), n = get_int();
+    if (dim <= 0 || n <= 0 || dim * n > static_cast<std::int64_t>(bytes.size())) throw truncated();
+    Checkpoint p;
+    p.frame = c.frame;
+    p.states.resize(dim, n);
+    p.weights.resize(n);
+    p.errors.resize(n);
+    get_doubles(p.states.data(), dim * n);
+    get_doubles(p.weights.data(), n);
+    get_doubles(p.errors.data(), n);
+    c.people.push_back(std::move(p));
+  }
+  if (at != bytes.size()) throw truncated();
+  return c;
+}
+
+void WriteSceneCheckpoint(const std::filesystem::path& path, const SceneCheckpoint& checkpoint) {
+  WriteFileAtomically(path, EncodeSceneCheckpoint(checkpoint));
+}
+
+SceneCheckpoint ReadSceneCheckpoint(const std::filesystem::path& path) {
+  return DecodeSceneCheckpoint(ReadWholeFile(path), path.string());
 }
 
 std::string FrameStatsHeader(bool motion_case) {

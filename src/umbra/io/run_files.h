@@ -53,6 +53,24 @@ Checkpoint DecodeCheckpoint(const std::string& bytes, const std::string& source)
 void WriteCheckpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 Checkpoint ReadCheckpoint(const std::filesystem::path& path);
 
+// --- checkpoint.bin of a scene run (several subjects, --appearance or --layers; format version 1,
+// the machine's byte order): 8 bytes "UMBRASC1"; int32 frame, people; per person int32 name
+// length, the name's bytes, int32 dim, particles, double states[dim x particles] (column-major),
+// weights[particles], errors[particles]. One file holds every person's particle set, so that it
+// is written once, after the last person of a frame: the frame's one commit point.
+struct SceneCheckpoint {
+  int frame = -1;                     // the last frame finished by every person
+  std::vector<std::string> subjects;  // the tracked subjects' names, in the run's order
+  std::vector<Checkpoint> people;     // their particle sets, in that order (frame = `frame`)
+};
+
+std::string EncodeSceneCheckpoint(const SceneCheckpoint& checkpoint);
+// Throws InputError(source) for anything that is not a whole scene checkpoint of version 1 (and
+// says so when it is a one-person run's checkpoint).
+SceneCheckpoint DecodeSceneCheckpoint(const std::string& bytes, const std::string& source);
+void WriteSceneCheckpoint(const std::filesystem::path& path, const SceneCheckpoint& checkpoint);
+SceneCheckpoint ReadSceneCheckpoint(const std::filesystem::path& path);
+
 // --- estimates.bin: 8 bytes "UMBRAES1", int32 dim, then one record per finished frame in frame
 // order: int32 frame, double estimate_error, double pose[dim] (the estimator's parameter set,
 // internal units).

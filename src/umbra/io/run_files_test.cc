@@ -124,6 +124,54 @@ TEST(CheckpointBadArg, TruncatedOrForeignBytesAreRefused) {
               HasSubstr("/nonexistent/checkpoint.bin"));
 }
 
+SceneCheckpoint SmallSceneCheckpoint() {
+  SceneCheckpoint c;
+  c.frame = 41;
+  c.subjects = {"person1", "p\xc3\xa9rson 2"};  // any bytes, spaces included
+  c.people = {SmallCheckpoint(), SmallCheckpoint()};
+  c.people[1].states.conservativeResize(4, 2);
+  c.people[1].states.row(3) << -1e300, 0.5;
+  return c;
+}
+
+TEST(SceneCheckpoint, RoundTripsBitForBit) {
+  const SceneCheckpoint c = SmallSceneCheckpoint();
+  const std::string bytes = EncodeSceneCheckpoint(c);
+  // 8 magic bytes, frame and count; per person its name (length + bytes), dim, n and the doubles.
+  EXPECT_EQ(bytes.size(), 8u + 8u + (4u + 7u + 8u + 8u * (3 * 2 + 2 + 2)) +
+                              (4u + 9u + 8u + 8u * (4 * 2 + 2 + 2)));
+  EXPECT_EQ(bytes.substr(0, 8), "UMBRASC1");
+  const SceneCheckpoint d = DecodeSceneCheckpoint(bytes, "mem");
+  EXPECT_EQ(d.frame, 41);
+  EXPECT_EQ(d.subjects, c.subjects);
+  ASSERT_EQ(d.people.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_EQ(d.people[k].frame, 41);
+    EXPECT_EQ(d.people[k].states, c.people[k].states);
+    EXPECT_EQ(d.people[k].weights, c.people[k].weights);
+    EXPECT_EQ(d.people[k].errors, c.people[k].errors);
+  }
+}
+
+TEST(SceneCheckpointBadArg, TruncatedOrForeignBytesAreRefused) {
+  const std::string bytes = EncodeSceneCheckpoint(SmallSceneCheckpoint());
+  // Every torn file (a prefix) and any extra byte is refused, never read as a smaller set.
+  for (size_t n = 8; n < bytes.size(); ++n)
+    EXPECT_THAT(testing::InputErrorOf([&] { DecodeSceneCheckpoint(bytes.substr(0, n), "sc"); }),
+                HasSubstr("truncated or damaged checkpoint"))
+        << n;
+  EXPECT_THAT(testing::InputErrorOf([&] { DecodeSceneCheckpoint(bytes + "x", "sc"); }),
+              HasSubstr("truncated or damaged checkpoint"));
+  EXPECT_THAT(testing::InputErrorOf([&] { DecodeSceneCheckpoint("junk", "sc"); }),
+              HasSubstr("not an umbra scene checkpoint"));
+  // The two kinds of checkpoint.bin say which run they belong to.
+  EXPECT_THAT(testing::InputErrorOf(
+                  [&] { DecodeSceneCheckpoint(EncodeCheckpoint(SmallCheckpoint()), "sc"); }),
+              HasSubstr("the checkpoint of a one-person run"));
+  EXPECT_THAT(testing::InputErrorOf([&] { DecodeCheckpoint(bytes, "cp"); }),
+              HasSubstr("the checkpoint of a scene run"));
+}
+
 TEST(FrameStats, RowHasTheHeadersColumns) {
   const std::string row = FormatFrameStats({.frame = 7, .evaluations = 31000, .retried = true});
   int commas_row = 0, commas_header = 0;
