@@ -54,7 +54,8 @@ struct Person {
   std::unique_ptr<observe::ColourShapeError> colour;
   std::vector<std::uint8_t> human;  // HumanLookup of its colours
   io::Motion motion;
-  Eigen::VectorXd pose;  // the latest estimate (or the initial pose)
+  Eigen::VectorXd initial_pose;  // capture.toml's, in the run's set
+  Eigen::VectorXd pose;          // the latest estimate (or the initial pose)
   std::uint64_t seed = 0;
   std::unique_ptr<io::JointTrackWriter> joints;
   std::unique_ptr<io::FrameStatsWriter> stats;
@@ -100,9 +101,6 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   validate.cameras = options.cameras;
   io::ValidateCapture(capture, validate);
   const std::string toml = capture.Resolve("capture.toml").string();
-  if (options.resume)
-    throw InputError("--resume", "",
-                     "resuming is not supported with several subjects, --appearance or --layers");
   if (!options.motion_model.empty())
     throw InputError("--motion-model", options.motion_model,
                      "the self-trained motion model tracks one subject without --appearance or "
@@ -167,6 +165,11 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   estimator_options.retries = options.retries.value_or(true);
 
   const bool several = subject_index.size() > 1;
+  // The colour models are learned at the first frame and refined every kRefineEveryFrames.
+  const bool use_colour = images && (options.appearance || options.layers || several);
+  auto refines_colours = [&](int frame) {
+    return use_colour && (frame == start || (frame - start) % kRefineEveryFrames == 0);
+  };
   const observe::ColourLut lut;
   std::vector<std::unique_ptr<Person>> people;
   for (size_t k = 0; k < subject_index.size(); ++k) {
@@ -181,24 +184,97 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       p->colour = std::make_unique<observe::ColourShapeError>(
           *p->shape, *p->model, set, rig, p->colours, lut, observe::ColourShapeError::Options{});
     const body::ParameterSet& is = body::ParameterSet::Get(s.initial_set);
-    p->pose = is.ConvertTo(io::PoseFromFileUnits(is, s.initial_values), set);
-    set.Clamp(p->pose);
+    p->initial_pose = is.ConvertTo(io::PoseFromFileUnits(is, s.initial_values), set);
+    set.Clamp(p->initial_pose);
+    p->pose = p->initial_pose;
     p->motion.set = &set;
     p->motion.fps = capture.fps;
     p->motion.first_frame = start;
     p->motion.shape = *s.shape;
     p->seed = k == 0 ? options.seed : math::MixSeeds(options.seed, 0x9E0F1E, k);
-    fs::create_directories(p->out);
-    io::WriteRunSettings(p->out / "run.json",
-                         SceneRunSettings(capture, options, start, count, names, s.name));
-    p->stats = std::make_unique<io::FrameStatsWriter>(p->out / "stats.csv", /*append=*/false);
-    p->joints =
-        std::make_unique<io::JointTrackWriter>(p->out / "joints.csv", io::UmbraJointNames());
-    p->estimates =
-        std::make_unique<io::EstimateLogWriter>(p->out / "estimates.bin", set.size(), false);
-    fs::remove(p->out / "checkpoint.bin");
-    p->estimator->Initialize(p->pose);
     people.push_back(std::move(p));
+  }
+  std::vector<std::string> subjects;
+  for (const auto& p : people) subjects.push_back(p->name);
+  auto settings_of = [&](const Person& p) {
+    return SceneRunSettings(capture, options, start, count, names, p.name);
+  };
+
+  // One checkpoint for the whole run, written after the last person of every frame: the frame's
+  // commit point (docs/run-files.md). Each person's rows and records of a frame are appended
+  // before it, so a kill between two people leaves rows that a resume drops.
+  const fs::path checkpoint_file = out / "checkpoint.bin";
+  TrackSummary summary;
+  int done = 0;  // frames finished (start + done is the next)
+  if (options.resume && fs::exists(checkpoint_file)) {
+    const io::SceneCheckpoint c = io::ReadSceneCheckpoint(checkpoint_file);
+    auto listed = [](const std::vector<std::string>& v) {
+      std::string s;
+      for (const std::string& name : v) s += (s.empty() ? "" : ", ") + name;
+      return s;
+    };
+    if (c.subjects != subjects)
+      throw InputError(checkpoint_file.string(), "",
+                       "holds the subjects " + listed(c.subjects) + ", this run tracks " +
+                           listed(subjects) + " (--subjects); cannot resume");
+    for (const auto& p : people) {
+      const fs::path run = p->out / "run.json";
+      if (!fs::exists(run))
+        throw InputError(
+            run.string(), "",
+            "missing: the earlier run's folder of subject " + p->name + " is gone; cannot resume");
+      io::CheckSameRunSettings(run, io::ReadRunSettings(run), settings_of(*p));
+    }
+    const int finished = c.frame - start + 1;
+    if (finished <= 0 || finished > count)
+      throw InputError(checkpoint_file.string(), "",
+                       "holds frame " + std::to_string(c.frame) + ", outside the run's frames " +
+                           std::to_string(start) + ".." + std::to_string(start + count - 1) +
+                           "; cannot resume");
+    for (size_t k = 0; k < people.size(); ++k)
+      if (c.people[k].states.rows() != set.size())
+        throw InputError(checkpoint_file.string(), "subject " + people[k]->name,
+                         "dimension does not match the set");
+    for (size_t k = 0; k < people.size(); ++k) {
+      Person& p = *people[k];
+      std::vector<double> errors;
+      for (io::EstimateRecord& r :
+           io::ReadEstimateLog(p.out / "estimates.bin", set.size(), start, c.frame)) {
+        p.motion.poses.push_back(std::move(r.pose));
+        errors.push_back(r.error);
+      }
+      io::TruncateFrameCsv(p.out / "joints.csv", c.frame);
+      io::TruncateFrameCsv(p.out / "stats.csv", c.frame);
+      estimate::ParticleSet particles;
+      particles.Resize(static_cast<int>(c.people[k].states.rows()),
+                       static_cast<int>(c.people[k].states.cols()));
+      particles.states() = c.people[k].states;
+      particles.weights() = c.people[k].weights;
+      particles.errors() = c.people[k].errors;
+      p.estimator->SetParticles(std::move(particles));
+      p.estimator->SetHistory(p.motion.poses);  // the velocity prediction's last estimates
+      p.estimator->SetErrorHistory(errors);     // and [retry]'s last errors
+      p.pose = p.motion.poses.back();
+    }
+    done = finished;
+    summary.resumed_frames = finished;
+  } else {
+    fs::remove(checkpoint_file);  // first: an old checkpoint never meets the new files
+    for (const auto& p : people) {
+      fs::create_directories(p->out);
+      io::WriteRunSettings(p->out / "run.json", settings_of(*p));
+      io::FrameStatsWriter(p->out / "stats.csv", /*append=*/false);
+      io::JointTrackWriter(p->out / "joints.csv", io::UmbraJointNames());
+      io::EstimateLogWriter(p->out / "estimates.bin", set.size(), /*append=*/false);
+      p->estimator->Initialize(p->pose);
+    }
+  }
+  for (const auto& p : people) {
+    p->stats = std::make_unique<io::FrameStatsWriter>(p->out / "stats.csv", /*append=*/true);
+    p->joints = std::make_unique<io::JointTrackWriter>(p->out / "joints.csv", io::UmbraJointNames(),
+                                                       /*append=*/true);
+    p->estimates = std::make_unique<io::EstimateLogWriter>(p->out / "estimates.bin", set.size(),
+                                                           /*append=*/true);
   }
 
   std::unique_ptr<tbb::global_control> threads;
@@ -208,9 +284,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
 
   // Overlays: every person in its own colour on one picture per camera and frame.
   std::vector<std::unique_ptr<exporting::OverlayPainter>> painters;
-  TrackSummary summary;
   summary.out = out;
-  for (const auto& p : people) summary.subjects.push_back(p->name);
+  summary.subjects = subjects;
   if (options.overlays) {
     for (size_t k = 0; k < people.size(); ++k) {
       exporting::OverlayStyle style;
@@ -255,18 +330,43 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     }
   };
 
-  for (int frame = start; frame < start + count; ++frame) {
-    const std::vector<image::Mask> masks = foreground.Read(frame);
-    std::vector<cv::Mat> bgr(cams), voxels(cams);
+  // A frame's foreground masks, and with colour images the images (BGR) and their VoxelImages.
+  struct FrameImages {
+    std::vector<image::Mask> masks;
+    std::vector<cv::Mat> bgr, voxels;
+  };
+  auto read_frame = [&](int frame) {
+    FrameImages f{foreground.Read(frame), std::vector<cv::Mat>(cams), std::vector<cv::Mat>(cams)};
     if (images)
       for (int c = 0; c < cams; ++c) {
-        bgr[c] = images->Read(frame, camera_index[c]);
-        if (bgr[c].channels() == 1) cv::cvtColor(bgr[c], bgr[c], cv::COLOR_GRAY2BGR);
-        voxels[c] = observe::VoxelImage(bgr[c]);
+        f.bgr[c] = images->Read(frame, camera_index[c]);
+        if (f.bgr[c].channels() == 1) cv::cvtColor(f.bgr[c], f.bgr[c], cv::COLOR_GRAY2BGR);
+        f.voxels[c] = observe::VoxelImage(f.bgr[c]);
       }
-    const bool use_colour = images && (options.appearance || options.layers || several);
-    if (use_colour && (frame == start || (frame - start) % kRefineEveryFrames == 0))
-      learn(masks, voxels);
+    return f;
+  };
+
+  if (done > 0) {
+    // The colour models are cumulative and not in the checkpoint: learn them again from the
+    // refine frames already tracked, each at the poses it was learned at (every person's
+    // estimate of the frame before, the initial poses at the first frame), as the uninterrupted
+    // run did. Learning is a deterministic function of those poses, masks and images.
+    for (int frame = start; frame < start + done; ++frame) {
+      if (!refines_colours(frame)) continue;
+      for (const auto& p : people)
+        p->pose = frame == start ? p->initial_pose : p->motion.poses[frame - 1 - start];
+      const FrameImages f = read_frame(frame);
+      learn(f.masks, f.voxels);
+    }
+    for (const auto& p : people) p->pose = p->motion.poses.back();
+  }
+
+  for (int frame = start + done; frame < start + count; ++frame) {
+    const FrameImages images_of_frame = read_frame(frame);
+    const std::vector<image::Mask>& masks = images_of_frame.masks;
+    const std::vector<cv::Mat>& bgr = images_of_frame.bgr;
+    const std::vector<cv::Mat>& voxels = images_of_frame.voxels;
+    if (refines_colours(frame)) learn(masks, voxels);
 
     // I_H of anyone (5.2.1 with several people: the others are human-looking foreground that
     // the occlusion step below handles) and the layers of Eq. 5.5-5.9, once per camera.
@@ -362,6 +462,18 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       summary.retries += r.retried ? 1 : 0;
       last = r;
     }
+    // The commit point: every person's particle set after this frame, in one file.
+    io::SceneCheckpoint checkpoint;
+    checkpoint.frame = frame;
+    checkpoint.subjects = subjects;
+    for (const auto& p : people) {
+      const estimate::ParticleSet& particles = p->estimator->particles();
+      checkpoint.people.push_back({.frame = frame,
+                                   .states = particles.states(),
+                                   .weights = particles.weights(),
+                                   .errors = particles.errors()});
+    }
+    io::WriteSceneCheckpoint(checkpoint_file, checkpoint);
     if (!painters.empty()) {
       try {
         for (int c = 0; c < cams; ++c) {

@@ -14,9 +14,14 @@
 //    person in front blocks everything it covers, one behind only what does not look like the
 //    person being estimated;
 //  * appearance (--appearance, 5.1): the colour term for the head (observe::ColourShapeError).
-// Outputs: one folder per subject (out/<subject>/ with the files of track/tracker.h) when there
-// are several, the files in out/ for one; overlays (--overlays) draw every person in a colour of
-// its own into out/overlays/.
+// Outputs: one folder per subject (out/<subject>/ with the files of track/tracker.h but the
+// checkpoint) when there are several, the files in out/ for one; overlays (--overlays) draw every
+// person in a colour of its own into out/overlays/. One checkpoint.bin in out/ holds every
+// person's particle set (io::SceneCheckpoint), written after the last person of each frame: the
+// frame's commit point. --resume continues from it: every person's estimates, rows and estimator
+// state are restored as a one-person run's, and the colour models, which are cumulative, are
+// learned again from the refine frames already tracked at the poses they were learned at, so
+// that a resumed run equals an uninterrupted one (docs/run-files.md).
 #pragma once
 
 #include <filesystem>
@@ -33,8 +38,9 @@ bool UsesSceneTracker(const io::Capture& capture, const TrackOptions& options);
 
 // Runs it. Refuses, before any work starts, what Track() refuses, plus: a subject without a shape
 // or an initial pose, an unknown or repeated --subjects name, --appearance or --layers on a
-// capture without colour images, and --resume (not supported here yet). `progress` is called
-// after every frame with the last subject's result.
+// capture without colour images, and --motion-model; with --resume, a checkpoint of other
+// subjects (or of a one-person run), a subject's folder gone and a run.json of other settings.
+// `progress` is called after every frame (after its checkpoint) with the last subject's result.
 TrackSummary TrackScene(const io::Capture& capture, const std::filesystem::path& out,
                         const TrackOptions& options,
                         const std::function<void(const FrameReport&)>& progress = {});

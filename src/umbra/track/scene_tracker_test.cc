@@ -3,10 +3,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+#include <string>
+
 #include "umbra/eval/joint_error.h"
 #include "umbra/io/joint_track.h"
+#include "umbra/io/run_files.h"
 #include "umbra/sim/studio.h"
 #include "umbra/testing/shared_data.h"
+#include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
 namespace umbra::track {
@@ -85,10 +91,182 @@ TEST(SceneTrackerBadArg, SubjectsWithoutShapesAndUnknownNames) {
   o.appearance = true;  // a clean capture has no colours to learn
   EXPECT_THAT([&] { Track(good, out, o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("colour")));
-  o = Small();
+}
+
+// The two people in colour (realistic images, segmented against a short background clip), 12
+// frames: the colour models are learned at frame 0 and refined at frame 10.
+const fs::path& TwoPeopleInColour() {
+  static const fs::path dir = [] {
+    const fs::path d = testing::ScratchDir("scene_two_people_colour");
+    sim::StudioOptions o;
+    o.motion = "builtin:walk-line";
+    o.rig = "thesis-low3";
+    o.resolution = camera::ImageSize{192, 144};
+    o.frames = 12;
+    o.seed = 5;
+    o.people = 2;
+    o.realism = "realistic";
+    o.background_frames = 8;
+    sim::Simulate(o, d);
+    return d;
+  }();
+  return dir;
+}
+
+TrackOptions SmallInColour() {
+  TrackOptions o;
+  o.budget = 600;
+  o.seed = 11;
+  return o;
+}
+
+// stats.csv without its wall-time column (the third), which no two runs share.
+std::string StatsWithoutSeconds(const fs::path& p) {
+  std::istringstream in(ReadWholeFile(p));
+  std::string out;
+  for (std::string line; std::getline(in, line);) {
+    const size_t a = line.find(',', line.find(',') + 1), b = line.find(',', a + 1);
+    out += line.substr(0, a) + line.substr(b) + "\n";
+  }
+  return out;
+}
+
+// The last `n` bytes of a file.
+std::string Tail(const fs::path& p, size_t n) {
+  const std::string bytes = ReadWholeFile(p);
+  return bytes.substr(bytes.size() - n);
+}
+
+// The line of frame `frame` of a per-frame CSV (with its newline).
+std::string RowOf(const fs::path& p, int frame) {
+  std::istringstream in(ReadWholeFile(p));
+  const std::string key = std::to_string(frame) + ",";
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind(key, 0) == 0) return line + "\n";
+  return "";
+}
+
+struct Interrupted {};
+
+// Tracks the colour capture with `o` in one go, and again interrupted twice: after frame 4 (a
+// kill after the frame's commit point) and, on the first resume, in frame 11 after the first
+// person's rows were written but before the checkpoint (a kill between the two people), then
+// resumed to the end. The second resume replays the colour refinement of frame 10, the first
+// only that of frame 0. Every output of every person equals the uninterrupted run's.
+void ExpectInterruptedRunsEqualTheWholeRun(const TrackOptions& o, const std::string& name) {
+  const io::Capture capture = io::ReadCapture(TwoPeopleInColour());
+  const fs::path whole = testing::ScratchDir(name + "_whole");
+  Track(capture, whole, o);
+  const fs::path parts = testing::ScratchDir(name + "_parts");
+  EXPECT_THROW(Track(capture, parts, o,
+                     [&](const FrameReport& r) {
+                       if (r.frame == 4) throw Interrupted{};
+                     }),
+               Interrupted);
+  EXPECT_FALSE(fs::exists(parts / "person1" / "motion.json"));  // as after a kill
+  TrackOptions resume = o;
+  resume.resume = true;
+  EXPECT_THROW(Track(capture, parts, resume,
+                     [&](const FrameReport& r) {
+                       if (r.frame == 10) throw Interrupted{};
+                     }),
+               Interrupted);
+  // Frame 11 of person1 written, of person2 torn, and the checkpoint not yet: what a kill between
+  // the two people leaves (person1's rows taken from the whole run, byte for byte).
+  const fs::path p1 = parts / "person1", p2 = parts / "person2";
+  const size_t record = (fs::file_size(whole / "person1" / "estimates.bin") - 12) / 12;
+  {
+    std::ofstream(p1 / "joints.csv", std::ios::app) << RowOf(whole / "person1" / "joints.csv", 11);
+    std::ofstream(p1 / "stats.csv", std::ios::app) << RowOf(whole / "person1" / "stats.csv", 11);
+    std::ofstream(p1 / "estimates.bin", std::ios::app | std::ios::binary)
+        << Tail(whole / "person1" / "estimates.bin", record);
+    std::ofstream(p2 / "joints.csv", std::ios::app) << "11,0.44";
+    std::ofstream(p2 / "estimates.bin", std::ios::app | std::ios::binary)
+        << Tail(whole / "person2" / "estimates.bin", record).substr(0, 9);
+  }
+  ASSERT_EQ(fs::file_size(p1 / "estimates.bin"),
+            fs::file_size(whole / "person1" / "estimates.bin"));
+  const TrackSummary s = Track(capture, parts, resume);
+  EXPECT_EQ(s.resumed_frames, 11);
+  EXPECT_EQ(s.frames, 12);
+  for (const char* person : {"person1", "person2"}) {
+    for (const char* f :
+         {"joints.csv", "estimates.bin", "motion.json", "motion.bvh", "motion.trc", "run.json"})
+      // (EXPECT_TRUE: binary files would print as pages of escapes.)
+      EXPECT_TRUE(ReadWholeFile(whole / person / f) == ReadWholeFile(parts / person / f))
+          << person << "/" << f << " differs";
+    EXPECT_EQ(StatsWithoutSeconds(whole / person / "stats.csv"),
+              StatsWithoutSeconds(parts / person / "stats.csv"))
+        << person;
+    EXPECT_FALSE(fs::exists(parts / person / "checkpoint.bin")) << person;
+  }
+  EXPECT_TRUE(ReadWholeFile(whole / "checkpoint.bin") == ReadWholeFile(parts / "checkpoint.bin"))
+      << "checkpoint.bin differs";
+}
+
+TEST(SceneTracker, ResumedRunsEqualTheUninterruptedRunWithColourModels) {
+  // Two people with colour images: each is told from the other by its learned colours.
+  ExpectInterruptedRunsEqualTheWholeRun(SmallInColour(), "scene_resume");
+}
+
+TEST(SceneTracker, ResumedRunsEqualTheUninterruptedRunWithLayersAndAppearance) {
+  TrackOptions o = SmallInColour();
+  o.layers = true;
+  o.appearance = true;
+  ExpectInterruptedRunsEqualTheWholeRun(o, "scene_resume_layers");
+}
+
+TEST(SceneTrackerBadArg, ResumeRefusesAnotherSubjectListOrAMissingFolder) {
+  const io::Capture capture = io::ReadCapture(TwoPeople());
+  TrackOptions o = Small();
+  o.frames = 2;
+  o.budget = 300;
+  const fs::path out = testing::ScratchDir("scene_resume_bad");
+  Track(capture, out, o);
+  TrackOptions resume = o;
+  resume.resume = true;
+  // The same people in another order: another run (each person's seed and the order of the
+  // estimation differ).
+  resume.subjects = {"person2", "person1"};
+  EXPECT_THAT(testing::InputErrorOf([&] { Track(capture, out, resume); }),
+              ::testing::AllOf(HasSubstr((out / "checkpoint.bin").string()),
+                               HasSubstr("holds the subjects person1, person2, this run tracks "
+                                         "person2, person1")));
+  // One of them only (a one-person run, outside the scene tracker): its checkpoint says so.
+  resume.subjects = {"person1"};
+  EXPECT_THAT(testing::InputErrorOf([&] { Track(capture, out, resume); }),
+              ::testing::AllOf(HasSubstr((out / "checkpoint.bin").string()),
+                               HasSubstr("the checkpoint of a scene run")));
+  // Another setting of one person's run.json, named by key.
+  resume.subjects = {};
+  nlohmann::json settings = io::ReadRunSettings(out / "person2" / "run.json");
+  settings["budget"] = 301;
+  io::WriteRunSettings(out / "person2" / "run.json", settings);
+  EXPECT_THAT(testing::InputErrorOf([&] { Track(capture, out, resume); }),
+              ::testing::AllOf(HasSubstr((out / "person2" / "run.json").string() + ", key budget"),
+                               HasSubstr("cannot resume")));
+  // A person's folder gone.
+  fs::remove_all(out / "person2");
+  EXPECT_THAT(testing::InputErrorOf([&] { Track(capture, out, resume); }),
+              ::testing::AllOf(HasSubstr((out / "person2" / "run.json").string()),
+                               HasSubstr("folder of subject person2 is gone")));
+  // Nothing of person1's was touched by the refusals.
+  EXPECT_EQ(io::ReadJointTrack(out / "person1" / "joints.csv").num_frames(), 2);
+}
+
+TEST(SceneTracker, ResumeWithoutACheckpointStartsAfresh) {
+  const io::Capture capture = io::ReadCapture(TwoPeople());
+  TrackOptions o = Small();
+  o.frames = 1;
+  o.budget = 300;
   o.resume = true;
-  EXPECT_THROW(Track(good, out, o), InputError);
-  EXPECT_FALSE(fs::exists(out / "person1" / "joints.csv"));  // nothing was started
+  const fs::path out = testing::ScratchDir("scene_resume_fresh");
+  EXPECT_EQ(Track(capture, out, o).resumed_frames, 0);
+  EXPECT_EQ(io::ReadJointTrack(out / "person2" / "joints.csv").num_frames(), 1);
+  // And a finished run resumes to the same files.
+  const std::string joints = ReadWholeFile(out / "person2" / "joints.csv");
+  EXPECT_EQ(Track(capture, out, o).resumed_frames, 1);
+  EXPECT_EQ(ReadWholeFile(out / "person2" / "joints.csv"), joints);
 }
 
 }  // namespace

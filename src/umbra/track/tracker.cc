@@ -267,8 +267,9 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   std::vector<double> errors;  // FrameResult::estimate_error per finished frame
   summary.out = out;
   if (options.resume && fs::exists(out / "checkpoint.bin")) {
-    io::CheckSameRunSettings(out / "run.json", io::ReadRunSettings(out / "run.json"), settings);
+    // The checkpoint first: a scene run's (several subjects, --appearance or --layers) says so.
     const io::Checkpoint c = io::ReadCheckpoint(out / "checkpoint.bin");
+    io::CheckSameRunSettings(out / "run.json", io::ReadRunSettings(out / "run.json"), settings);
     if (c.states.rows() != set.size())
       throw InputError((out / "checkpoint.bin").string(), "", "dimension does not match the set");
     const int finished = backward ? start + count - c.frame : c.frame - start + 1;
