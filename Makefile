@@ -4,7 +4,7 @@ PRESET ?= release
 BUILD := build/$(PRESET)
 JOBS ?= 2
 
-.PHONY: deps build demo test bench fuzz format clean
+.PHONY: deps build demo test bench fuzz fuzz-build fuzz-smoke format clean
 
 deps:
 	@bash scripts/install-deps.sh
@@ -26,11 +26,19 @@ bench: build
 
 # libFuzzer targets (clang, ASan + UBSan) of the readers of user files, FUZZ_RUNS inputs each.
 FUZZ_RUNS ?= 100000
-fuzz:
+FUZZ_SMOKE_RUNS ?= 3000
+fuzz-build:
 	@bash scripts/install-deps.sh --fuzz
 	cmake --preset fuzz
 	cmake --build build/fuzz --target fuzz_targets -j $(JOBS)
+
+fuzz: fuzz-build
 	bash scripts/fuzz.sh build/fuzz/bin $(FUZZ_RUNS)
+
+# The short run of CI: every target from its seeds alone with a fixed random seed, so that two
+# runs of one commit try the same inputs.
+fuzz-smoke: fuzz-build
+	bash scripts/fuzz.sh build/fuzz/bin $(FUZZ_SMOKE_RUNS) --smoke
 
 format:
 	clang-format -i $$(git ls-files '*.h' '*.cc')

@@ -33,6 +33,7 @@ inline const std::filesystem::path& ScratchDir() {
 
 inline std::filesystem::path WriteInput(const std::string& name, std::string_view text) {
   const std::filesystem::path path = ScratchDir() / name;
+  std::filesystem::create_directories(path.parent_path());
   std::ofstream(path, std::ios::binary | std::ios::trunc).write(text.data(), text.size());
   return path;
 }
