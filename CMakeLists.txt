@@ -24,8 +24,11 @@ endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(UMBRA_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
-  add_link_options(-fsanitize=address,undefined)
+  # A finding stops the program (UBSan would otherwise print and go on, and the test pass). -O1:
+  # the suite runs several times faster than at -O0 and the reports keep their lines (-g1).
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer -O1 -g1)
+  add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
 endif()
 if(UMBRA_FUZZ)
   # Every library instrumented for coverage-guided fuzzing, with ASan and UBSan.

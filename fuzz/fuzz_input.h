@@ -4,10 +4,9 @@
 // UMBRA_CHECK, a sanitizer report or a leak.
 #pragma once
 
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -21,10 +20,17 @@ inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
-// A scratch folder of this process (libFuzzer may run several jobs side by side).
+// The folder the inputs are written to: $UMBRA_FUZZ_SCRATCH, else one fixed folder under the
+// temporary directory. Not named by the process id: the path reaches the readers' comparisons,
+// which libFuzzer traces, so a path that changed from run to run would change the inputs tried
+// and two runs with one seed would differ. Parallel jobs (-jobs) need their own
+// UMBRA_FUZZ_SCRATCH each.
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("umbra_fuzz_" + std::to_string(getpid()));
+    const char* given = std::getenv("UMBRA_FUZZ_SCRATCH");
+    auto d = given != nullptr && *given != '\0'
+                 ? std::filesystem::path(given)
+                 : std::filesystem::temp_directory_path() / "umbra_fuzz";
     std::filesystem::create_directories(d);
     return d;
   }();
