@@ -15,7 +15,15 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 shared="$root/../shared/data"
 work="$root/build/fuzz"
 seed=${FUZZ_SEED:-0}
-[ "$smoke" = --smoke ] && seed=${FUZZ_SEED:-1}
+tracing=()
+if [ "$smoke" = --smoke ]; then
+  seed=${FUZZ_SEED:-1}
+  # libFuzzer traces comparisons, pointer comparisons too, and turns the values into dictionary
+  # entries. Heap addresses differ from run to run (even without address randomisation: the
+  # fuzzer's own timed messages allocate), so with tracing two runs with one seed would try
+  # different inputs. The smoke run does without it.
+  tracing=(-use_cmp=0 -use_memmem=0)
+fi
 
 # Copies FILE into DIR with the format byte PREFIX in front (the targets that read several formats
 # take it from the first byte). At most MAX_LINES lines when given.
@@ -51,7 +59,8 @@ for target in bvh strategy joint_csv motion capture_toml calibration shape; do
       for f in "$shared"/anthropometry/*.csv; do [ -f "$f" ] && prefixed 2 "$f" "$extra" 40; done ;;
   esac
   start=$(date +%s)
-  "$bin/fuzz_$target" -runs="$runs" -seed="$seed" -max_len=$max_len -timeout=20 -rss_limit_mb=4096 \
+  "$bin/fuzz_$target" -runs="$runs" -seed="$seed" -max_len=$max_len -timeout=20 \
+    -rss_limit_mb=4096 "${tracing[@]}" \
     -artifact_prefix="$work/crash-$target-" -print_final_stats=1 "$corpus" "${seeds[@]}" \
     2>"$work/fuzz_$target.log" || { tail -40 "$work/fuzz_$target.log"; exit 1; }
   cov=$(grep -o 'cov: [0-9]*' "$work/fuzz_$target.log" | tail -1)

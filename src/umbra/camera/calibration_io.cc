@@ -243,6 +243,11 @@ cv::FileStorage OpenRead(const fs::path& path) {
     file.open(path.string(), cv::FileStorage::READ);
   } catch (const cv::Exception& e) {
     throw InputError(path.string(), "", "not an OpenCV FileStorage file (XML/YAML/JSON): " + e.err);
+  } catch (const std::exception& e) {
+    // OpenCV's parsers also let standard exceptions through: a malformed YAML scalar asked
+    // std::string for an impossible length (found by fuzzing).
+    throw InputError(path.string(), "",
+                     std::string("not an OpenCV FileStorage file (XML/YAML/JSON): ") + e.what());
   }
   if (!file.isOpened() || !file.root().isMap()) {
     throw InputError(path.string(), "", "not an OpenCV FileStorage file (XML/YAML/JSON)");
@@ -306,6 +311,10 @@ Matrix ReadMatrix(const cv::FileNode& node, const std::string& src, const std::s
       node >> m;
     } catch (const cv::Exception& e) {
       throw InputError(src, Key(key), "expected an opencv-matrix (rows, cols, dt, data): " + e.err);
+    } catch (const std::exception& e) {
+      throw InputError(
+          src, Key(key),
+          std::string("expected an opencv-matrix (rows, cols, dt, data): ") + e.what());
     }
     if (m.empty() || m.dims != 2) {
       throw InputError(src, Key(key), "expected an opencv-matrix (rows, cols, dt, data)");

@@ -92,6 +92,11 @@ TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
     EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "eq.xml", kSize); }),
                 AllOf(HasSubstr("eq.xml"), HasSubstr("ends after '='")));
   }
+  // Found by fuzzing: OpenCV's YAML parser asked std::string for an impossible length on this
+  // (a std::length_error, not a cv::Exception, escaped the reader).
+  { std::ofstream(dir / "length.yml", std::ios::binary) << "%YAML:1.\n  d:%\n  :"; }
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "length.yml", kSize); }),
+              AllOf(HasSubstr("length.yml"), HasSubstr("not an OpenCV FileStorage file")));
   // A NUL after a valid start is refused the same way, naming where it is.
   {
     std::ofstream(dir / "late.xml", std::ios::binary)
