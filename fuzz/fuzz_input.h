@@ -21,20 +21,20 @@ inline std::string_view AsText(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }
 
-// The folder the inputs are written to: $UMBRA_FUZZ_SCRATCH, else a folder named after the
-// target under the temporary directory, emptied when the target starts. Not named by the process
-// id: the path reaches the readers' comparisons, which libFuzzer traces, so a path that changed
-// from run to run would change the inputs tried. Emptied, and one per target, because readers
-// look at files beside their input (a strategy's partitions, a capture's calibrations): what
-// another target or an earlier run left there would change what a run does. Parallel jobs
-// (-jobs) need their own UMBRA_FUZZ_SCRATCH each.
+// The folder the inputs are written to: umbra_<target> under $UMBRA_FUZZ_SCRATCH (else the
+// temporary directory), emptied when the target starts. Not named by the process id: the path
+// reaches the readers' comparisons, which libFuzzer traces, so a path that changed from run to
+// run would change the inputs tried. Emptied, and one per target, because readers look at files
+// beside their input (a capture's calibrations and shapes): what another target or an earlier
+// run left there would change what a run does. Parallel jobs (-jobs) need their own
+// UMBRA_FUZZ_SCRATCH each.
 inline const std::filesystem::path& ScratchDir() {
   static const std::filesystem::path dir = [] {
     const char* given = std::getenv("UMBRA_FUZZ_SCRATCH");
-    auto d = given != nullptr && *given != '\0'
-                 ? std::filesystem::path(given)
-                 : std::filesystem::temp_directory_path() /
-                       (std::string("umbra_") + program_invocation_short_name);
+    const std::filesystem::path base = given != nullptr && *given != '\0'
+                                           ? std::filesystem::path(given)
+                                           : std::filesystem::temp_directory_path();
+    auto d = base / (std::string("umbra_") + program_invocation_short_name);
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;

@@ -58,6 +58,10 @@ for target in bvh strategy joint_csv motion capture_toml calibration shape; do
       for f in "$root"/data/shape/*.json; do prefixed 1 "$f" "$extra"; done
       for f in "$shared"/anthropometry/*.csv; do [ -f "$f" ] && prefixed 2 "$f" "$extra" 40; done ;;
   esac
+  # The inputs go to memory when it can: writing each to disk halves the rate.
+  scratch_root=${TMPDIR:-/tmp}
+  [ -d /dev/shm ] && [ -w /dev/shm ] && scratch_root=/dev/shm
+  export UMBRA_FUZZ_SCRATCH="$scratch_root"
   start=$(date +%s)
   "$bin/fuzz_$target" -runs="$runs" -seed="$seed" -max_len=$max_len -timeout=20 \
     -rss_limit_mb=4096 "${tracing[@]}" \
