@@ -29,11 +29,17 @@ if(UMBRA_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all
                       -fno-omit-frame-pointer -O1 -g1)
   add_link_options(-fsanitize=address,undefined -fno-sanitize-recover=all)
+  # Under ASan, Eigen's headers switch to their own aligned allocator, while Debian's static
+  # Ceres, built without ASan, keeps glibc's malloc: one inline allocator from each, chosen by
+  # the linker, freed a block the other had allocated. One allocator for all (glibc's, which
+  # ASan's malloc matches: 16-byte aligned; Eigen's debug assertions check that).
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(UMBRA_FUZZ)
   # Every library instrumented for coverage-guided fuzzing, with ASan and UBSan.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)  # as for UMBRA_SANITIZE
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -81,7 +81,9 @@ TEST_F(GraphFileBadArg, HeaderKeys) {
 TEST_F(GraphFileBadArg, EdgeToAMissingVertex) {
   // The first successor edge sits right after the snippet block: make its target huge.
   MotionGraph g = MotionGraph::Load(dir_ / "good.umg");
-  const size_t header_end = 8 + 4 + 8 + *reinterpret_cast<const std::uint64_t*>(good_.data() + 12);
+  std::uint64_t header_bytes = 0;  // at byte 12: not aligned for a uint64_t, so copied out
+  std::memcpy(&header_bytes, good_.data() + 12, sizeof header_bytes);
+  const size_t header_end = 8 + 4 + 8 + header_bytes;
   const size_t edges =
       header_end + size_t(g.size()) * (12 + 8 * g.set().size() + 4 * size_t(g.snippet_size()));
   std::string b = good_;

@@ -238,6 +238,7 @@ MotionGraph MotionGraph::Load(const fs::path& path) {
   };
   auto get = [&](void* data, size_t n, const std::string& what) {
     need(n, what);
+    if (n == 0) return;  // data may be an empty vector's null pointer, which memcpy must not get
     std::memcpy(data, bytes.data() + pos, n);
     pos += n;
   };
