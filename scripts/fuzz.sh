@@ -9,6 +9,7 @@
 # two smoke runs of one commit try the same inputs: the short run of CI. A crash, leak or
 # sanitizer report stops with the input saved as build/fuzz/crash-<target>-* and a non-zero exit.
 # FUZZ_SEED=N fixes libFuzzer's random seed (unset or 0 in a normal run: a new seed every run).
+# FUZZ_TARGETS="bvh shape" runs only those targets (two such runs can go side by side).
 set -euo pipefail
 bin=$1 runs=$2 smoke=${3:-}
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -34,7 +35,7 @@ prefixed() {
     >"$dir/$prefix-$(basename "$(dirname "$file")")-$(basename "$file")"
 }
 
-for target in bvh strategy joint_csv motion capture_toml calibration shape; do
+for target in ${FUZZ_TARGETS:-bvh strategy joint_csv motion capture_toml calibration shape}; do
   if [ "$smoke" = --smoke ]; then
     corpus="$work/smoke/$target"
     rm -rf "$corpus"
