@@ -245,15 +245,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       }
       io::TruncateFrameCsv(p.out / "joints.csv", c.frame);
       io::TruncateFrameCsv(p.out / "stats.csv", c.frame);
-      estimate::ParticleSet particles;
-      particles.Resize(static_cast<int>(c.people[k].states.rows()),
-                       static_cast<int>(c.people[k].states.cols()));
-      particles.states() = c.people[k].states;
-      particles.weights() = c.people[k].weights;
-      particles.errors() = c.people[k].errors;
-      p.estimator->SetParticles(std::move(particles));
-      p.estimator->SetHistory(p.motion.poses);  // the velocity prediction's last estimates
-      p.estimator->SetErrorHistory(errors);     // and [retry]'s last errors
+      RestoreEstimator(c.people[k], p.motion.poses, errors, *p.estimator);
       p.pose = p.motion.poses.back();
     }
     done = finished;

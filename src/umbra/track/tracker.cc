@@ -114,6 +114,20 @@ FrameRange ResolveFrameRange(const io::Capture& capture, const TrackOptions& opt
   return {start, count};
 }
 
+void RestoreEstimator(const io::Checkpoint& checkpoint,
+                      const std::vector<Eigen::VectorXd>& estimates,
+                      const std::vector<double>& errors, estimate::Estimator& estimator) {
+  estimate::ParticleSet particles;
+  particles.Resize(static_cast<int>(checkpoint.states.rows()),
+                   static_cast<int>(checkpoint.states.cols()));
+  particles.states() = checkpoint.states;
+  particles.weights() = checkpoint.weights;
+  particles.errors() = checkpoint.errors;
+  estimator.SetParticles(std::move(particles));
+  estimator.SetHistory(estimates);
+  estimator.SetErrorHistory(errors);
+}
+
 TrackSummary Track(const io::Capture& capture, const fs::path& out, const TrackOptions& options,
                    const std::function<void(const FrameReport&)>& progress) {
   // Several people, the colour term or the environment layers: the scene tracker (chapter 5).
@@ -285,14 +299,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
     }
     io::TruncateFrameCsv(out / "joints.csv", c.frame, backward);
     io::TruncateFrameCsv(out / "stats.csv", c.frame, backward);
-    estimate::ParticleSet particles;
-    particles.Resize(static_cast<int>(c.states.rows()), static_cast<int>(c.states.cols()));
-    particles.states() = c.states;
-    particles.weights() = c.weights;
-    particles.errors() = c.errors;
-    estimator->SetParticles(std::move(particles));
-    estimator->SetHistory(motion.poses);  // the velocity prediction's last estimates
-    estimator->SetErrorHistory(errors);   // and [retry]'s last errors
+    RestoreEstimator(c, motion.poses, errors, *estimator);
     done = finished;
     summary.resumed_frames = finished;
   } else {

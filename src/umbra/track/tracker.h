@@ -36,6 +36,7 @@
 #include "umbra/estimate/estimator.h"
 #include "umbra/image/segmenter.h"
 #include "umbra/io/capture.h"
+#include "umbra/io/run_files.h"
 #include "umbra/observe/silhouette_error.h"
 
 namespace umbra::track {
@@ -167,6 +168,13 @@ struct FrameRange {
   int count = 0;
 };
 FrameRange ResolveFrameRange(const io::Capture& capture, const TrackOptions& options);
+
+// A resumed run's estimator, as it was after the checkpoint's frame: the checkpoint's particles,
+// the estimates written up to it (the velocity prediction's history) and their errors ([retry]'s
+// history). Shared by the one-person and the scene tracker.
+void RestoreEstimator(const io::Checkpoint& checkpoint,
+                      const std::vector<Eigen::VectorXd>& estimates,
+                      const std::vector<double>& errors, estimate::Estimator& estimator);
 
 // Runs the tracking. Refuses, before any work starts, a capture that does not fit
 // (ValidateCapture), a colour capture without background clips to segment it by
