@@ -21,22 +21,29 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// Two people walking the builtin line against each other (thesis-low3), simulated into a
+// scratch folder.
+fs::path SimulateTwoPeople(const std::string& name, camera::ImageSize resolution, int frames,
+                           int seed, const std::string& realism, int background_frames) {
+  const fs::path d = testing::ScratchDir(name);
+  sim::StudioOptions o;
+  o.motion = "builtin:walk-line";
+  o.rig = "thesis-low3";
+  o.resolution = resolution;
+  o.frames = frames;
+  o.seed = seed;
+  o.people = 2;
+  o.realism = realism;
+  o.background_frames = background_frames;
+  sim::Simulate(o, d);
+  return d;
+}
+
 // Two people walking against each other 0.7 m apart, passing at mid-clip (clean silhouettes:
 // they merge into one blob in the cameras looking along the gap).
 const fs::path& TwoPeople() {
-  static const fs::path dir = [] {
-    const fs::path d = testing::ScratchDir("scene_two_people");
-    sim::StudioOptions o;
-    o.motion = "builtin:walk-line";
-    o.rig = "thesis-low3";
-    o.resolution = camera::ImageSize{256, 192};
-    o.frames = 14;
-    o.seed = 4;
-    o.people = 2;
-    o.background_frames = 0;
-    sim::Simulate(o, d);
-    return d;
-  }();
+  static const fs::path dir =
+      SimulateTwoPeople("scene_two_people", camera::ImageSize{256, 192}, 14, 4, "clean", 0);
   return dir;
 }
 
@@ -96,20 +103,8 @@ TEST(SceneTrackerBadArg, SubjectsWithoutShapesAndUnknownNames) {
 // The two people in colour (realistic images, segmented against a short background clip), 12
 // frames: the colour models are learned at frame 0 and refined at frame 10.
 const fs::path& TwoPeopleInColour() {
-  static const fs::path dir = [] {
-    const fs::path d = testing::ScratchDir("scene_two_people_colour");
-    sim::StudioOptions o;
-    o.motion = "builtin:walk-line";
-    o.rig = "thesis-low3";
-    o.resolution = camera::ImageSize{192, 144};
-    o.frames = 12;
-    o.seed = 5;
-    o.people = 2;
-    o.realism = "realistic";
-    o.background_frames = 8;
-    sim::Simulate(o, d);
-    return d;
-  }();
+  static const fs::path dir = SimulateTwoPeople("scene_two_people_colour",
+                                                camera::ImageSize{192, 144}, 12, 5, "realistic", 8);
   return dir;
 }
 
