@@ -12,6 +12,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -213,7 +214,7 @@ void RequireParentDir(const fs::path& path) {
 // '=' (found by fuzzing: "<?xml version=", also with trailing blanks), and it reads text as C
 // strings, so a NUL byte ends the file early in the same way. Calibration files are small text:
 // a file that is large, holds a NUL byte or ends in '=' is refused before OpenCV sees it.
-void RequireSmallTextFile(const fs::path& path) {
+std::string RequireSmallTextFile(const fs::path& path) {
   constexpr std::uintmax_t kMaxBytes = 16u << 20;
   std::error_code ec;
   const std::uintmax_t bytes = fs::file_size(path, ec);
@@ -233,11 +234,108 @@ void RequireSmallTextFile(const fs::path& path) {
   if (last != std::string::npos && text[last] == '=')
     throw InputError(path.string(), "byte " + std::to_string(last),
                      "the file ends after '=' (a truncated attribute or value)");
+  return text;
+}
+
+// Deepest nesting of brackets ('[', '{', outside quoted strings) or of XML elements. OpenCV's
+// readers recurse once per level without a limit, so a deep enough file overflows the stack
+// (a crash no exception can catch); calibration files nest three levels at most.
+int NestingDepth(const std::string& text) {
+  int depth = 0, deepest = 0;
+  char quote = 0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quote) {
+      if (c == '\\')
+        ++i;
+      else if (c == quote || c == '\n')
+        quote = 0;  // OpenCV ends a string at the line's end
+      continue;
+    }
+    if (c == '"')
+      quote = c;
+    else if (c == '[' || c == '{')
+      deepest = std::max(deepest, ++depth);
+    else if (c == ']' || c == '}')
+      depth = std::max(0, depth - 1);
+    else if (c == '<' && i + 1 < text.size()) {
+      const char next = text[i + 1];
+      if (next == '/') {
+        depth = std::max(0, depth - 1);
+      } else if (std::isalpha(static_cast<unsigned char>(next)) || next == '_') {
+        const size_t close = text.find('>', i);
+        if (close == std::string::npos || text[close - 1] != '/')
+          deepest = std::max(deepest, ++depth);
+      }
+    }
+  }
+  return deepest;
+}
+
+bool IsBlankOrComment(std::string_view line) {
+  const size_t first = line.find_first_not_of(" \t\r");
+  return first == std::string_view::npos || line[first] == '#';
+}
+
+// OpenCV 4.6's YAML reader loops without end when the top level of a document ends before the
+// file does and a '-' comes next (found by fuzzing: a top level that is indented, or a flow, or
+// followed by more after the end marker '...'). A calibration is one document whose top level is
+// a mapping of keys at column 0 (as OpenCV writes it); only that is passed on.
+void RequireOneBlockDocument(const std::string& text, const fs::path& path) {
+  enum class State { kPreamble, kBody, kEnded } state = State::kPreamble;
+  size_t start = 0;
+  for (int line_no = 1; start <= text.size(); ++line_no) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string_view line(text.data() + start, end - start);
+    start = end + 1;
+    const std::string where = "line " + std::to_string(line_no);
+    if (IsBlankOrComment(line)) continue;
+    switch (state) {
+      case State::kPreamble:
+        if (line.front() == '%') continue;  // a directive, %YAML:1.0
+        if (line.substr(0, 3) == "---") {
+          if (!IsBlankOrComment(line.substr(3)))
+            throw InputError(path.string(), where,
+                             "content on the document-start line '---'; the keys of a "
+                             "calibration begin on the next line, at column 0");
+          continue;
+        }
+        if (line.front() == ' ' || line.front() == '\t')
+          throw InputError(path.string(), where,
+                           "the top level of the YAML document is indented; a calibration's "
+                           "keys start at column 0");
+        if (std::string_view("[{-\"'!&*?|>").find(line.front()) != std::string_view::npos)
+          throw InputError(path.string(), where,
+                           "the top level of the YAML document is not a mapping of keys "
+                           "(key: value at column 0)");
+        state = State::kBody;
+        break;
+      case State::kBody:
+        if (line.substr(0, 3) == "...") state = State::kEnded;
+        break;
+      case State::kEnded:
+        throw InputError(path.string(), where,
+                         "content after the end of the YAML document ('...'); a calibration "
+                         "file holds one document");
+    }
+  }
 }
 
 cv::FileStorage OpenRead(const fs::path& path) {
   RequireFile(path);
-  RequireSmallTextFile(path);
+  const std::string text = RequireSmallTextFile(path);
+  constexpr int kMaxNesting = 32;
+  if (const int depth = NestingDepth(text); depth > kMaxNesting)
+    throw InputError(path.string(), "",
+                     "nests " + std::to_string(depth) +
+                         " levels deep; a calibration file nests a "
+                         "few (at most " +
+                         std::to_string(kMaxNesting) + ")");
+  // OpenCV picks the format from the first characters: '<' XML, '{' JSON, anything else YAML.
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] != '<' && text[first] != '{')
+    RequireOneBlockDocument(text, path);
   cv::FileStorage file;
   try {
     file.open(path.string(), cv::FileStorage::READ);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <utility>
 
 #include "umbra/camera/calibration_io.h"
 #include "umbra/testing/shared_data.h"
@@ -86,17 +87,18 @@ TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
   }
   // Found by fuzzing as well: a file ending right after an attribute's '=' (blanks after it
   // too) made OpenCV's XML parser read through a null pointer.
-  for (const std::string text : {std::string("<?xml version="),
+  for (const std::string& text : {std::string("<?xml version="),
                                  std::string("<?xml version=\"1.0\"?><opencv_storage><a b= \n")}) {
     { std::ofstream(dir / "eq.xml", std::ios::binary) << text; }
     EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "eq.xml", kSize); }),
                 AllOf(HasSubstr("eq.xml"), HasSubstr("ends after '='")));
   }
   // Found by fuzzing: OpenCV's YAML parser asked std::string for an impossible length on this
-  // (a std::length_error, not a cv::Exception, escaped the reader).
+  // (a std::length_error, not a cv::Exception, escaped the reader). Its top level is indented,
+  // which is now refused before OpenCV parses it.
   { std::ofstream(dir / "length.yml", std::ios::binary) << "%YAML:1.\n  d:%\n  :"; }
   EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "length.yml", kSize); }),
-              AllOf(HasSubstr("length.yml"), HasSubstr("not an OpenCV FileStorage file")));
+              AllOf(HasSubstr("length.yml"), HasSubstr("line 2"), HasSubstr("indented")));
   // A NUL after a valid start is refused the same way, naming where it is.
   {
     std::ofstream(dir / "late.xml", std::ios::binary)
@@ -104,6 +106,58 @@ TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
   }
   EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "late.xml", kSize); }),
               HasSubstr("byte 21"));
+}
+
+// OpenCV 4.6's YAML parser never returns on these (the first was found by fuzzing): the top level
+// of the document ends before the file does and a '-' follows. Each is refused first, naming the
+// line; a test that regressed would hang here rather than fail.
+TEST(CalibrationBadInput, YamlOnWhichOpenCvWouldLoopIsRefusedFirst) {
+  const fs::path dir = ScratchDir("camera_bad_yaml_loop");
+  struct Case {
+    const char* text;
+    const char* line;
+    const char* words;
+  };
+  for (const Case& c : {
+           Case{"%YAML:1.0\n---\n  d:x\n0\"\n  - \"\n", "line 3", "indented"},
+           Case{"%YAML:1.0\n[1, 2]\n- x\n", "line 2", "not a mapping of keys"},
+           Case{"%YAML:1.0\n---\na: 1\n...\n- x\n", "line 5", "after the end of the YAML document"},
+           Case{"%YAML:1.0\n---  a: 1\n- x\n", "line 2", "document-start line"},
+       }) {
+    WriteText(dir / "loop.yml", c.text);
+    EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "loop.yml", kSize); }),
+                AllOf(HasSubstr("loop.yml"), HasSubstr(c.line), HasSubstr(c.words)))
+        << c.text;
+    EXPECT_THAT(InputErrorOf([&] { ReadRig(dir / "loop.yml", kSize); }), HasSubstr(c.words));
+  }
+  // Blank lines, comments and a '...' with only comments after it are fine: this one is read
+  // up to the missing camera matrix.
+  WriteText(dir / "ok.yml", "%YAML:1.0\n# comment\n---\n\nimage_width: 640\n...\n# end\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "ok.yml", kSize); }),
+              HasSubstr("camera_matrix"));
+}
+
+// OpenCV's readers recurse once per level of nesting, without a limit: a deep file overflows
+// the stack, a crash no exception catches. Calibration files nest three levels.
+TEST(CalibrationBadInput, DeepNestingIsRefusedBeforeOpenCvRecursesIntoIt) {
+  const fs::path dir = ScratchDir("camera_bad_nesting");
+  constexpr int kLevels = 200000;
+  std::string yaml = "%YAML:1.0\na: ", xml = "<?xml version=\"1.0\"?>\n", json = "{\"a\": ";
+  for (int i = 0; i < kLevels; ++i) {
+    yaml += '[';
+    xml += "<a>";
+    json += "{\"a\": ";
+  }
+  for (const auto& [name, text] :
+       {std::pair{"deep.yml", yaml}, std::pair{"deep.xml", xml}, std::pair{"deep.json", json}}) {
+    WriteText(dir / name, text);
+    EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / name, kSize); }),
+                AllOf(HasSubstr(name), HasSubstr("nests 2000"), HasSubstr("levels deep")));
+  }
+  // Brackets inside quoted strings do not count.
+  WriteText(dir / "quoted.yml", "%YAML:1.0\nname: \"" + std::string(100, '[') + "\"\n");
+  EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "quoted.yml", kSize); }),
+              HasSubstr("camera_matrix"));
 }
 
 TEST(CalibrationBadInput, MissingKey) {
