@@ -341,6 +341,12 @@ TEST(EstimateBadArg, MissingFiles) {
   EXPECT_THAT(parts.source, HasSubstr("s.toml"));
   EXPECT_THAT(parts.where, HasSubstr("key partitions"));
   EXPECT_THAT(parts.message, HasSubstr("nowhere.toml"));
+  std::ofstream(dir / "b.toml") << Strategy(kGoodSchedule, kGoodStage,
+                                            "partitions = \"builtin:nowhere.toml\"");
+  const Caught shipped = InputErrorOf([&] { LoadStrategy(dir / "b.toml"); });
+  EXPECT_THAT(shipped.where, HasSubstr("key partitions"));
+  EXPECT_THAT(shipped.message, AllOf(HasSubstr("no built-in partitions file 'nowhere.toml'"),
+                                     HasSubstr("partitions_shoulders_with_arms.toml")));
   const Caught name = InputErrorOf([&] { BuiltinStrategy("annealing"); });
   EXPECT_EQ(name.source, "strategy");
   EXPECT_THAT(name.message, HasSubstr("bihs"));

@@ -375,13 +375,31 @@ SamplerConfig ReadSampler(Reader& r, const toml::table& root,
     c.partitions = ReadPartitionTables(r, *pinline, "partition");
     c.partitions_source = source;
   } else {
-    const std::string name = pfile != nullptr ? r.String(*pfile, "partitions") : "builtin";
-    if (name == "builtin" || base_dir.empty()) {
-      const std::string file = name == "builtin" ? "partitions.toml" : name;
-      const std::string_view builtin = BuiltinScheduleFile(file);
-      if (builtin.empty())
-        r.Fail("partitions", pfile, "no built-in partitions file '" + file + "'");
-      c.partitions_source = "builtin:" + file;
+    // "builtin" is the default partitions file, "builtin:NAME" a shipped one, anything else a
+    // file beside the strategy or, when there is none of that name, a shipped one: a strategy
+    // copied out of data/schedules still finds the partitions it names.
+    const std::string given = pfile != nullptr ? r.String(*pfile, "partitions") : "builtin";
+    const bool named_builtin = given == "builtin" || given.rfind("builtin:", 0) == 0;
+    const std::string name = given == "builtin"                ? std::string("partitions.toml")
+                             : given.rfind("builtin:", 0) == 0 ? given.substr(8)
+                                                               : given;
+    std::error_code ec;
+    const bool beside =
+        !named_builtin && !base_dir.empty() &&
+        (std::filesystem::exists(base_dir / name, ec) || BuiltinScheduleFile(name).empty());
+    if (!beside) {
+      const std::string_view builtin = BuiltinScheduleFile(name);
+      if (builtin.empty()) {
+        std::string shipped;
+        for (int i = 0; i < kNumBuiltinScheduleFiles; ++i) {
+          const std::string_view f = kBuiltinScheduleFiles[i].name;
+          if (f.rfind("partitions", 0) == 0)
+            shipped += (shipped.empty() ? "" : ", ") + std::string(f);
+        }
+        r.Fail("partitions", pfile,
+               "no built-in partitions file '" + name + "' (shipped: " + shipped + ")");
+      }
+      c.partitions_source = "builtin:" + name;
       c.partitions = ParsePartitions(builtin, c.partitions_source);
     } else {
       const std::filesystem::path path = base_dir / name;

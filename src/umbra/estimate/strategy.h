@@ -21,7 +21,8 @@
 //   coarse_level = 1                 # that level: 1 = half resolution, 2 = quarter
 //
 //   The thesis's sampler (sampler.h):
-//   partitions = "partitions.toml"   # relative to the file (or [[partition]] tables inline)
+//   partitions = "partitions.toml"   # beside the file, else the shipped file of that name;
+//                                    # "builtin:NAME" the shipped one (or [[partition]] tables)
 //   estimate = "mean"                # "mean" (Eq. 4.18) or "best" (the MAP particle)
 //   [motion]  cap_deg = 12.5, translation_cap_mm = 100.0          (4.2, 3.3.2)
 //             sigma_scale = { "BEC.rt" = 2.0, head = 0.5 }   # factors on Eq. 4.19's sigma of

@@ -272,6 +272,33 @@ sequences = [["everything_but_legs"]]
   EXPECT_EQ(c.partitions_source, (dir / "my_partitions.toml").string());
 }
 
+TEST(Strategy, ACopyOfAShippedStrategyStillFindsItsShippedPartitions) {
+  // bihs.toml names partitions_shoulders_with_arms.toml, which is not beside the copy.
+  const fs::path dir = testing::ScratchDir("estimate_strategy_copy");
+  std::ofstream(dir / "my_bihs.toml") << BuiltinScheduleFile("bihs.toml");
+  const StrategyConfig copy = LoadStrategy(dir / "my_bihs.toml");
+  const StrategyConfig shipped = BuiltinStrategy("bihs");
+  EXPECT_EQ(copy.sampler.partitions_source, "builtin:partitions_shoulders_with_arms.toml");
+  EXPECT_EQ(copy.sampler.partitions, shipped.sampler.partitions);
+  // A file of that name beside the strategy wins over the shipped one.
+  std::ofstream(dir / "partitions_shoulders_with_arms.toml")
+      << BuiltinScheduleFile("partitions_shoulders_with_arms.toml");
+  EXPECT_EQ(LoadStrategy(dir / "my_bihs.toml").sampler.partitions_source,
+            (dir / "partitions_shoulders_with_arms.toml").string());
+  // "builtin:NAME" asks for the shipped one whatever lies beside the strategy.
+  std::ofstream(dir / "forced.toml") << R"(
+partitions = "builtin:partitions_shoulders_with_arms.toml"
+[schedule.s]
+layers = 1
+[[stage]]
+particles = 10
+schedule = "s"
+sequences = [["head"]]
+)";
+  EXPECT_EQ(LoadStrategy(dir / "forced.toml").sampler.partitions_source,
+            "builtin:partitions_shoulders_with_arms.toml");
+}
+
 TEST(Strategy, SplitSumTrimsNamesAndKeepsEmptyOnes) {
   EXPECT_THAT(SplitSum("a + b+c"), ElementsAre("a", "b", "c"));
   EXPECT_THAT(SplitSum(" LS.qb\t"), ElementsAre("LS.qb"));
