@@ -364,11 +364,9 @@ std::string Unescape(const std::string& s) {
 }
 }  // namespace
 
-namespace {
-// Reads an image file whole and decodes it. OpenCV decodes a truncated JPEG or PNG partly
-// (grey below the cut) with only a warning on stderr; a frame cut short is refused instead:
-// a JPEG must end with its EOI marker (FF D9), a PNG with its IEND chunk.
-cv::Mat ReadImageFile(const fs::path& path, const std::string& where) {
+// A frame cut short is refused: a JPEG must end with its EOI marker (FF D9), a PNG with its IEND
+// chunk.
+cv::Mat ReadImageFile(const fs::path& path, const std::string& where, int flags) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return {};
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -385,9 +383,8 @@ cv::Mat ReadImageFile(const fs::path& path, const std::string& where) {
                        "truncated PNG (no IEND chunk): the file was cut short");
   }
   const std::vector<uchar> data(bytes.begin(), bytes.end());
-  return cv::imdecode(data, cv::IMREAD_UNCHANGED);
+  return cv::imdecode(data, flags);
 }
-}  // namespace
 
 bool IsFramePattern(const std::string& pattern) {
   std::string spec;

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <memory>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -192,6 +193,12 @@ bool IsFramePattern(const std::string& pattern);
 // The pattern filled with `frame`. Throws InputError(source = pattern) when it is not a valid
 // pattern.
 std::string FormatFramePath(const std::string& pattern, int frame);
+
+// Reads an image file whole and decodes it with cv::imdecode `flags`. A JPEG or PNG cut short
+// (OpenCV would decode it partly, grey below the cut, with only a warning on stderr) throws
+// InputError(path, where); a file that is missing or no image gives an empty Mat.
+cv::Mat ReadImageFile(const std::filesystem::path& path, const std::string& where,
+                      int flags = cv::IMREAD_UNCHANGED);
 
 // Shape files: {"format": "umbra-shape", "version": 1, "lengths_mm": [43 values],
 // "slice_scales_mm": [6 per slice]}. ReadShapeFile also accepts a motion file (its shape).

@@ -113,7 +113,7 @@ void ForFrames(const SourceInfo& s, const std::vector<int>& indices, const std::
   if (!s.video) {
     for (int i : indices) {
       const std::string file = FormatFramePath(s.path, s.first + i);
-      const cv::Mat img = cv::imread(file, cv::IMREAD_COLOR);
+      const cv::Mat img = ReadImageFile(file, option, cv::IMREAD_COLOR);
       if (img.empty()) throw InputError(option, file, "cannot decode the image");
       use(i, img);
     }
@@ -225,7 +225,7 @@ SourceInfo ProbeSource(const std::string& path, const std::string& option) {
     std::string first_file;
     for (int n : {s.first, s.first + s.frames - 1}) {
       const std::string file = FormatFramePath(s.path, n);
-      const cv::Mat img = cv::imread(file, cv::IMREAD_UNCHANGED);
+      const cv::Mat img = ReadImageFile(file, option);
       if (img.empty()) throw InputError(option, file, "cannot decode the image");
       if (!first_file.empty() && (img.cols != s.width || img.rows != s.height))
         throw InputError(option, file,

@@ -216,5 +216,26 @@ TEST(CaptureNewBadArg, ImageSizesDiffer) {
               AllOf(HasSubstr("80x60"), HasSubstr("one image size")));
 }
 
+// A frame file cut short (a copy that stopped early): OpenCV would decode it partly, grey below
+// the cut, and count it; it is refused naming the file.
+TEST(CaptureNewBadArg, TruncatedImages) {
+  const fs::path dir = Recording("truncated", GoodRig());
+  const fs::path last = dir / "rec/cam2/0002.png";
+  fs::resize_file(last, fs::file_size(last) / 2);
+  EXPECT_THAT(InputErrorOf([&] { BuildCapture(Options(dir)); }),
+              AllOf(HasSubstr("0002.png"), HasSubstr("truncated PNG")));
+  // The same for a JPEG sequence.
+  for (const camera::Camera& cam : GoodRig())
+    for (int f = 0; f < 3; ++f)
+      cv::imwrite((dir / "rec" / cam.name() / FormatFramePath("%04d.jpg", f)).string(),
+                  cv::Mat(kH, kW, CV_8UC3, cv::Scalar::all(40 * f + 20)));
+  const fs::path first = dir / "rec/cam3/0000.jpg";
+  fs::resize_file(first, fs::file_size(first) - 40);
+  CaptureNewOptions o = Options(dir);
+  o.video = (dir / "rec/{cam}/%04d.jpg").string();
+  EXPECT_THAT(InputErrorOf([&] { BuildCapture(o); }),
+              AllOf(HasSubstr("0000.jpg"), HasSubstr("truncated JPEG")));
+}
+
 }  // namespace
 }  // namespace umbra::io
