@@ -5,11 +5,53 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "cli.h"
 #include "umbra/util/error.h"
+
+namespace {
+
+// The deepest subcommand chosen on the command line (the program itself if none).
+const CLI::App& ChosenCommand(const CLI::App& app) {
+  const CLI::App* sub = &app;
+  while (!sub->get_subcommands().empty()) sub = sub->get_subcommands().front();
+  return *sub;
+}
+
+// CLI11's message of a parse error in umbra's words where CLI11's own are unclear ("1 required
+// TEXT missing", "At Most 1 required but received 2", "The following argument was not
+// expected"); any other message is CLI11's.
+std::string ParseErrorMessage(const CLI::ParseError& e, const CLI::App& app) {
+  const std::string what = e.what();
+  std::smatch m;
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
+    std::string out;
+    const size_t colon = what.find(": ");
+    std::istringstream words(colon == std::string::npos ? what : what.substr(colon + 2));
+    for (std::string w; words >> w;)
+      out += (out.empty() ? "" : "; ") +
+             std::string(w[0] == '-' ? "unknown option '" : "unexpected argument '") + w + "'";
+    return out.empty() ? what : out;
+  }
+  static const std::regex missing(R"(^(\S+): [0-9]+ required .* missing$)");
+  if (std::regex_match(what, m, missing)) return m[1].str() + ": a value is missing";
+  static const std::regex repeated(R"(^(\S+): At Most [0-9]+ required but received ([0-9]+)$)");
+  if (std::regex_match(what, m, repeated))
+    return m[1].str() + ": given " + m[2].str() + " times; give it once";
+  if (what == "A subcommand is required") {
+    std::string names;
+    for (const CLI::App* sub : ChosenCommand(app).get_subcommands({}))
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+    return "a subcommand is required (" + names + ")";
+  }
+  return what;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -47,9 +89,17 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // --help and --version exit 0; every other parse error is the user's: exit 2 (README), not
-    // CLI11's own codes 104-109.
-    return app.exit(e) == 0 ? 0 : 2;
+    // --help and --version exit 0 (CLI11 prints them); every other parse error is the user's:
+    // one line in umbra's words naming the command, exit 2 (README), not CLI11's codes 104-109.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string command = "umbra";
+    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
+      sub = sub->get_subcommands().front();
+      command += " " + sub->get_name();
+    }
+    std::fprintf(stderr, "%s: error: %s\nRun '%s --help' for its arguments and options.\n",
+                 command.c_str(), ParseErrorMessage(e, app).c_str(), command.c_str());
+    return 2;
   }
   spdlog::set_level(global.quiet ? spdlog::level::warn : spdlog::level::info);
   spdlog::set_pattern("%^%l%$: %v");

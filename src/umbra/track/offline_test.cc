@@ -113,9 +113,13 @@ TEST(MergePasses, TakesTheBetterExplainedEstimateAndSmoothsOnlyTheSeams) {
   // Parameters that may not move (vmax 0) keep their value through the smoothing, and the
   // result of two passes that agree with a motion within the limits stays within them.
   const Eigen::VectorXd limit = Set().InterFrameSigma(25, 1e9, 1e9);
-  for (int t = 0; t < 16; ++t)
-    for (int j = 0; j < Set().size(); ++j)
-      if (limit[j] == 0) EXPECT_EQ(m.poses[t][j], truth[t][j]) << Set().parameter(j).name;
+  for (int t = 0; t < 16; ++t) {
+    for (int j = 0; j < Set().size(); ++j) {
+      if (limit[j] == 0) {
+        EXPECT_EQ(m.poses[t][j], truth[t][j]) << Set().parameter(j).name;
+      }
+    }
+  }
   EXPECT_EQ(m.velocity_violations, 0);
   // The lost forward frames are gone: no frame of the result carries the bent knee.
   for (int t = 0; t < 16; ++t) EXPECT_NEAR(m.poses[t][knee], truth[t][knee], 0.05) << t;

@@ -446,7 +446,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
                       .layers = r.layers,
                       .restarts = r.restarts,
                       .estimate_error = r.estimate_error,
-                      .retried = r.retried});
+                      .retried = r.retried,
+                      .motion_case = {}});
       p.estimates->Write({.frame = frame, .error = r.estimate_error, .pose = r.estimate});
       summary.seconds += r.seconds;
       summary.evaluations += r.evaluations;
