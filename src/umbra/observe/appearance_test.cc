@@ -218,5 +218,40 @@ TEST_F(TexturedBody, AppearanceErrorSeesWhereTheFacePoints) {
   EXPECT_GT(both.Error(turned, head, *scratch) - shape.Error(turned, head, *shape_scratch), 10.0);
 }
 
+TEST_F(TexturedBody, CoarseLevelsScoreTheSilhouetteAlone) {
+  TriangleColours colours;
+  Learn(colours);
+  const ColourLut lut;
+  const body::ParameterSet& set = body::ParameterSet::Get("tracking");
+  body::PoseAngles turned_angles = angles_;
+  turned_angles.rotation[body::kKO][2] += math::DegToRad(90);
+  const Eigen::VectorXd turned = set.FromAngles(turned_angles);
+  std::vector<cv::Mat> voxels;
+  std::vector<image::Mask> fg;
+  for (size_t c = 0; c < rig_.size(); ++c) {
+    const cv::Mat img = Image(static_cast<int>(c), state_);
+    voxels.push_back(VoxelImage(img));
+    cv::Mat grey;
+    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+    fg.push_back(image::Mask::FromMat(grey > 0));
+  }
+  SilhouetteError shape(model_, set, rig_, 0.0f, /*levels=*/3);
+  shape.SetFrame(fg);
+  ColourShapeError both(shape, model_, set, rig_, colours, lut, {});
+  both.SetFrame(voxels);
+  EXPECT_EQ(both.Levels(), 3);
+  const body::PartMask head = body::PartMask().set(body::kKO);
+  auto scratch = both.NewScratch();
+  auto shape_scratch = shape.NewScratch();
+  for (int level : {1, 2}) {
+    scratch->level = shape_scratch->level = level;
+    EXPECT_DOUBLE_EQ(both.Error(turned, head, *scratch), shape.Error(turned, head, *shape_scratch))
+        << level;
+  }
+  // Back at full detail the colour term returns (the turned face's dissimilar pixels).
+  scratch->level = shape_scratch->level = 0;
+  EXPECT_GT(both.Error(turned, head, *scratch) - shape.Error(turned, head, *shape_scratch), 10.0);
+}
+
 }  // namespace
 }  // namespace umbra::observe

@@ -77,7 +77,9 @@ void ColourShapeError::Count(body::PoseState& state, const body::PartMask& parts
 double ColourShapeError::Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
                                Scratch& scratch) const {
   auto& s = static_cast<ThreadScratch&>(scratch);
+  s.shape->level = scratch.level;
   const double shape = shape_->Error(pose, parts, *s.shape);
+  if (scratch.level > 0) return shape;
   const body::PartMask coloured = parts & options_.colour_parts;
   if (coloured.none() || voxels_.empty() || options_.pixel_weight == 0) return shape;
   s.state.Update(set_->ToAngles(pose));

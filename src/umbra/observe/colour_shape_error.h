@@ -55,6 +55,10 @@ class ColourShapeError : public umbra::Evaluator {
   // mismatch.
   void SetFrame(std::vector<cv::Mat> voxels, std::vector<image::Mask> blocked = {});
 
+  // The shape error's levels of detail. A coarse level (Scratch::level >= 1, the early layers
+  // of coarse-to-fine annealing) scores the silhouette alone at that level; the colour term,
+  // which compares single pixels, joins at full detail.
+  int Levels() const override { return shape_->Levels(); }
   std::unique_ptr<Scratch> NewScratch() const override;
   double Error(const Eigen::VectorXd& pose, const body::PartMask& parts,
                Scratch& scratch) const override;

@@ -163,6 +163,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   estimator_options.budget = options.budget;
   estimator_options.thesis_only = options.thesis_only;
   estimator_options.retries = options.retries.value_or(true);
+  if (options.coarse_layers >= 0) estimator_options.coarse_layers = options.coarse_layers;
 
   const bool several = subject_index.size() > 1;
   // The colour models are learned at the first frame and refined every kRefineEveryFrames.
@@ -179,7 +180,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     p->out = several ? out / s.name : out;
     p->model = std::make_unique<body::BodyModel>(*s.shape);
     p->estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
-    p->shape = std::make_unique<observe::SilhouetteError>(*p->model, set, rig, options.detail_px);
+    p->shape = std::make_unique<observe::SilhouetteError>(*p->model, set, rig, options.detail_px,
+                                                          1 + p->estimator->CoarseLevel());
     if (options.appearance)
       p->colour = std::make_unique<observe::ColourShapeError>(
           *p->shape, *p->model, set, rig, p->colours, lut, observe::ColourShapeError::Options{});

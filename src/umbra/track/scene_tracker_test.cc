@@ -80,6 +80,32 @@ TEST(SceneTracker, IdentitiesSurviveACrossing) {
   EXPECT_GT(error("person2", "person1"), 600.0);
 }
 
+// --coarse-layers reaches every person's estimator: the first layers of each step score at half
+// resolution, which changes the run (not its accuracy: each person stays on their own truth).
+TEST(SceneTracker, CoarseLayersApplyToEveryPerson) {
+  const io::Capture capture = io::ReadCapture(TwoPeople());
+  TrackOptions fine = Small();
+  fine.frames = 4;
+  TrackOptions coarse = fine;
+  coarse.coarse_layers = 2;
+  const fs::path out_fine = testing::ScratchDir("scene_coarse_fine");
+  const fs::path out_coarse = testing::ScratchDir("scene_coarse_coarse");
+  Track(capture, out_fine, fine);
+  Track(capture, out_coarse, coarse);
+  for (const char* person : {"person1", "person2"}) {
+    EXPECT_NE(ReadWholeFile(out_fine / person / "joints.csv"),
+              ReadWholeFile(out_coarse / person / "joints.csv"))
+        << person;
+    EXPECT_THAT(ReadWholeFile(out_coarse / person / "run.json"), HasSubstr("\"coarse_layers\": 2"));
+    const double max_mm =
+        eval::CompareJointTracks(
+            io::ReadJointTrack(TwoPeople() / "groundtruth" / person / "joints.csv"),
+            io::ReadJointTrack(out_coarse / person / "joints.csv"))
+            .max_mm;
+    EXPECT_LT(max_mm, 300.0) << person;  // as for IdentitiesSurviveACrossing
+  }
+}
+
 TEST(SceneTrackerBadArg, SubjectsWithoutShapesAndUnknownNames) {
   const io::Capture good = io::ReadCapture(TwoPeople());
   const fs::path out = testing::ScratchDir("scene_bad");
