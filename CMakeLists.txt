@@ -10,6 +10,16 @@ option(UMBRA_SANITIZE "Build with ASan and UBSan" OFF)
 option(UMBRA_BUILD_TESTS "Build the unit tests" ON)
 option(UMBRA_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(UMBRA_FUZZ "Build the libFuzzer targets of fuzz/ (clang; the fuzz preset)" OFF)
+# Unity builds compile each module's sources in batches, one compiler run per batch: the headers
+# (Eigen, OpenCV, gtest) are parsed and their templates compiled once per batch, not per file.
+# The asan and fuzz presets, built from scratch in CI, use it. File-local names (anonymous
+# namespaces) must therefore differ between the sources of one target; each test file that
+# has helpers of a common name (Small(), Recording()) keeps them in a namespace of its own.
+option(UMBRA_UNITY_BUILD "Compile each target's sources in batches (unity build)" OFF)
+if(UMBRA_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 
 # A compiler cache, when the machine has one, makes rebuilds after branch switches cheap.
 find_program(UMBRA_CCACHE ccache)

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -82,6 +83,9 @@ inline std::filesystem::path CaptureFolder(const std::string& capture) {
   if (std::filesystem::is_regular_file(folder)) folder = folder.parent_path();
   return folder.empty() ? std::filesystem::path(".") : folder;
 }
+
+// A 3-vector as a JSON array [x, y, z] (for --json output).
+inline nlohmann::json JsonVec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // Each returns the subcommand's runner; `global` outlives the run.
 Runner AddModelCommands(CLI::App& app, GlobalOptions& global);

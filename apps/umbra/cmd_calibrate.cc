@@ -20,8 +20,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 // The cameras the options name: --cameras, else those {cam} in `video` finds, else one camera
 // without a name ("").
 std::vector<std::string> CameraNames(const std::string& video,
@@ -278,7 +276,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
                                   {"searched", boards[i].searched},
                                   {"method", boards[i].method},
                                   {"rms_px", fb.pose.rms_px},
-                                  {"centre_mm", Vec(centre)}});
+                                  {"centre_mm", JsonVec(centre)}});
         } else if (!global.quiet) {
           std::printf(
               "%s: board found in %d of %d frames (%s); camera at (%.0f, %.0f, %.0f) mm, %.2f m "
@@ -333,7 +331,7 @@ Runner AddCalibrateCommands(CLI::App& app, GlobalOptions& global) {
                      {"tilt_deg", r.tilt_deg},
                      {"reprojection_rms_px", r.reprojection_rms_px},
                      {"pose_rms_px", r.pose_rms_px},
-                     {"camera_centre_mm", Vec(r.camera_centre)},
+                     {"camera_centre_mm", JsonVec(r.camera_centre)},
                      {"found", b.detections},
                      {"searched", b.searched},
                      {"method", b.method}});

@@ -19,8 +19,6 @@ std::string Fmt(const char* format, double a) {
   return buf;
 }
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
 }  // namespace
 
 Runner AddCaptureCommands(CLI::App& app, GlobalOptions& global) {
@@ -112,21 +110,22 @@ Runner AddCaptureCommands(CLI::App& app, GlobalOptions& global) {
                               {"calibration", c.cameras[i].original_calibration},
                               {"height_mm", g.heights_mm[i]},
                               {"elevation_deg", g.elevation_deg[i]},
-                              {"centre_mm", Vec(c.rig[i].Centre())}};
+                              {"centre_mm", JsonVec(c.rig[i].Centre())}};
         if (!r.backgrounds.empty()) cam["background_frames"] = r.backgrounds[i].frames;
         j["cameras"].push_back(cam);
       }
       const camera::WorldTransform& t = r.alignment.transform;
       j["transform"] = {
-          {"rotation", {Vec(t.rotation.row(0)), Vec(t.rotation.row(1)), Vec(t.rotation.row(2))}},
-          {"translation", Vec(t.translation)},
+          {"rotation",
+           {JsonVec(t.rotation.row(0)), JsonVec(t.rotation.row(1)), JsonVec(t.rotation.row(2))}},
+          {"translation", JsonVec(t.translation)},
           {"scale", t.scale}};
       j["floor"] = r.alignment.floor_source;
       j["notes"] = r.alignment.notes;
       j["rig"] = {{"diameter_mm", g.diameter_mm},
                   {"column_cameras", g.column_cameras},
                   {"column_area_m2", g.column_area_m2},
-                  {"column_centre_mm", Vec(g.column_centre)},
+                  {"column_centre_mm", JsonVec(g.column_centre)},
                   {"point_cameras", g.point_cameras}};
       j["scale_verified"] = r.scale_verified;
       if (r.board) {

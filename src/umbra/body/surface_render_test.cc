@@ -12,7 +12,7 @@
 #include "umbra/body/kinematics.h"
 #include "umbra/math/rotation.h"
 
-namespace umbra::body {
+namespace umbra::body::surface_render_test {
 namespace {
 
 using math::DegToRad;
@@ -147,4 +147,4 @@ TEST(SurfaceRender, ViewsAreConnectedSilhouettes) {
 }
 
 }  // namespace
-}  // namespace umbra::body
+}  // namespace umbra::body::surface_render_test

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <opencv2/calib3d.hpp>
 
 #include "umbra/util/error.h"
@@ -10,7 +11,6 @@
 namespace umbra::camera {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr BoardRelabel kAllRelabels[] = {BoardRelabel::kIdentity, BoardRelabel::kHalfTurn,
                                          BoardRelabel::kMirrorI, BoardRelabel::kMirrorJ};
 
@@ -218,7 +218,7 @@ FloorBoardCheck CheckBoardOnFloor(const Camera& camera, const std::vector<Eigen:
   const BoardPose pose = EstimateBoardPose(camera, corners, spec);
   out.pose_rms_px = pose.rms_px;
   const Eigen::Vector3d normal = camera.rotation().transpose() * pose.rotation.col(2);
-  out.tilt_deg = std::acos(std::min(1.0, std::abs(normal.z()))) * 180.0 / kPi;
+  out.tilt_deg = std::acos(std::min(1.0, std::abs(normal.z()))) * 180.0 / std::numbers::pi;
 
   std::vector<Eigen::Vector3d> floor;
   int missed = 0;

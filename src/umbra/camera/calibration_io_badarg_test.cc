@@ -12,7 +12,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
-namespace umbra::camera {
+namespace umbra::camera::calibration_io_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -88,7 +88,7 @@ TEST(CalibrationBadInput, BinaryBytesAreRefusedBeforeOpenCvParsesThem) {
   // Found by fuzzing as well: a file ending right after an attribute's '=' (blanks after it
   // too) made OpenCV's XML parser read through a null pointer.
   for (const std::string& text : {std::string("<?xml version="),
-                                 std::string("<?xml version=\"1.0\"?><opencv_storage><a b= \n")}) {
+                                  std::string("<?xml version=\"1.0\"?><opencv_storage><a b= \n")}) {
     { std::ofstream(dir / "eq.xml", std::ios::binary) << text; }
     EXPECT_THAT(InputErrorOf([&] { ReadOpenCvCalibration(dir / "eq.xml", kSize); }),
                 AllOf(HasSubstr("eq.xml"), HasSubstr("ends after '='")));
@@ -385,4 +385,4 @@ TEST(CalibrationBadInput, UnwritableOrUnknownPaths) {
 }
 
 }  // namespace
-}  // namespace umbra::camera
+}  // namespace umbra::camera::calibration_io_badarg_test

@@ -10,7 +10,7 @@
 
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::camera {
+namespace umbra::camera::calibration_io_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -255,4 +255,4 @@ TEST(ReadRig, SingleOpenCvFile) {
 }
 
 }  // namespace
-}  // namespace umbra::camera
+}  // namespace umbra::camera::calibration_io_test

@@ -4,13 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "umbra/util/error.h"
 
 namespace umbra::camera {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Room-sized limits (mm): beyond them the calibration is in other units or not a studio.
 constexpr double kMaxHeightMm = 10000.0;
@@ -70,7 +69,8 @@ RigGeometry MeasureRig(const Rig& rig, double person_height_mm, const std::strin
                          std::to_string(n));
   for (const Camera& c : rig) {
     g.heights_mm.push_back(c.Centre().z());
-    g.elevation_deg.push_back(std::asin(std::clamp(c.ViewDirection().z(), -1.0, 1.0)) * 180 / kPi);
+    g.elevation_deg.push_back(std::asin(std::clamp(c.ViewDirection().z(), -1.0, 1.0)) * 180 /
+                              std::numbers::pi);
   }
   g.diameter_mm = Diameter(rig);
   for (int i = 0; i < n; ++i) {
@@ -240,7 +240,7 @@ RigAlignment AlignRig(const Rig& calibration, const AlignOptions& options,
   else if (axis != 2)
     out.notes.push_back(std::string("the calibration's up was its ") + (up[axis] < 0 ? "-" : "+") +
                         names[axis] + ": turned the world so that it is umbra's z");
-  const double tilt = std::acos(std::min(1.0, std::abs(up[axis]))) * 180 / kPi;
+  const double tilt = std::acos(std::min(1.0, std::abs(up[axis]))) * 180 / std::numbers::pi;
   if (tilt > 0.05)
     out.notes.push_back("tilted the world by " + Fmt("%.1f", tilt) + " deg to level " + plane_name);
   const double shift = std::abs(floor.offset) * scale;

@@ -10,7 +10,7 @@
 #include "umbra/camera/rig_alignment.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::camera {
+namespace umbra::camera::rig_alignment_badarg_test {
 namespace {
 
 using ::testing::AllOf;
@@ -125,4 +125,4 @@ TEST(BoardBadInput, BoardRaysMissingTheFloor) {
 }
 
 }  // namespace
-}  // namespace umbra::camera
+}  // namespace umbra::camera::rig_alignment_badarg_test

@@ -13,6 +13,9 @@ foreach(schedule_file IN LISTS UMBRA_SCHEDULE_FILES)
   set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${schedule_file})
 endforeach()
 configure_file(builtin_schedules.cc.in ${CMAKE_CURRENT_BINARY_DIR}/builtin_schedules.cc @ONLY)
+# It defines the table that strategy.cc declares: compiled on its own in unity builds.
+set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/builtin_schedules.cc
+  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 umbra_add_module(estimate
   SOURCES weights.cc particle_set.cc motion_model.cc partitions.cc config_reader.cc sampler.cc

@@ -13,7 +13,7 @@
 #include "umbra/testing/synthetic_evaluator.h"
 #include "umbra/util/error.h"
 
-namespace umbra::estimate {
+namespace umbra::estimate::coarse_test {
 namespace {
 
 using umbra::testing::JointDistanceEvaluator;
@@ -165,4 +165,4 @@ TEST(CoarseStrategyTest, KeysAreReadWrittenAndChecked) {
 }
 
 }  // namespace
-}  // namespace umbra::estimate
+}  // namespace umbra::estimate::coarse_test

@@ -22,7 +22,7 @@
 #include "umbra/math/rotation.h"
 #include "umbra/testing/synthetic_evaluator.h"
 
-namespace umbra::estimate {
+namespace umbra::estimate::estimator_test {
 using math::KeyedRng;
 using umbra::testing::JointDistanceEvaluator;
 using umbra::testing::MaxJointError;
@@ -744,9 +744,9 @@ TEST(EstimatorExperiment, DISABLED_MovingTruth) {
 }
 
 }  // namespace
-}  // namespace umbra::estimate
+}  // namespace umbra::estimate::estimator_test
 
-namespace umbra::estimate {
+namespace umbra::estimate::estimator_test {
 using umbra::testing::JointDistanceEvaluator;
 using umbra::testing::MaxJointError;
 using umbra::testing::MeanJointError;
@@ -968,4 +968,4 @@ TEST(Estimators, APreviousStartWithoutAPreviousPoseFallsBackToTheMean) {
 }
 
 }  // namespace
-}  // namespace umbra::estimate
+}  // namespace umbra::estimate::estimator_test

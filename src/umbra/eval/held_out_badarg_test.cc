@@ -7,7 +7,7 @@
 #include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::eval {
+namespace umbra::eval::held_out_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -60,4 +60,4 @@ TEST(HeldOutBadArg, ACameraUsedByTrackingIsAllowedButNoted) {
 }
 
 }  // namespace
-}  // namespace umbra::eval
+}  // namespace umbra::eval::held_out_badarg_test

@@ -12,7 +12,7 @@
 #include "umbra/testing/recording.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::eval {
+namespace umbra::eval::held_out_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -121,4 +121,4 @@ TEST(HeldOut, WritesCsvAndPlot) {
 }
 
 }  // namespace
-}  // namespace umbra::eval
+}  // namespace umbra::eval::held_out_test

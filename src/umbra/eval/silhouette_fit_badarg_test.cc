@@ -10,7 +10,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
-namespace umbra::eval {
+namespace umbra::eval::silhouette_fit_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -84,4 +84,4 @@ TEST(SilhouetteFitBadArg, RefusesACaptureWithoutTheTrueMotion) {
 }
 
 }  // namespace
-}  // namespace umbra::eval
+}  // namespace umbra::eval::silhouette_fit_badarg_test

@@ -8,7 +8,7 @@
 
 #include "umbra/image/segmenter.h"
 
-namespace umbra::image {
+namespace umbra::image::codebook_model_test {
 namespace {
 
 constexpr int kWidth = 240, kHeight = 180;
@@ -419,4 +419,4 @@ TEST(CodebookModel, TheSameFramesInTheSameOrderGiveTheSameMasks) {
 }
 
 }  // namespace
-}  // namespace umbra::image
+}  // namespace umbra::image::codebook_model_test

@@ -5,7 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
-namespace umbra::image {
+namespace umbra::image::segmenter_test {
 namespace {
 
 constexpr int kWidth = 320, kHeight = 240;
@@ -142,4 +142,4 @@ TEST(Segmenter, TheCleanUpRemovesSpecksAndFillsPinholes) {
 }
 
 }  // namespace
-}  // namespace umbra::image
+}  // namespace umbra::image::segmenter_test

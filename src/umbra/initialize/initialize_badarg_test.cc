@@ -9,7 +9,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
-namespace umbra::initialize {
+namespace umbra::initialize::initialize_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -72,4 +72,4 @@ TEST(InitializeBadArg, HullMasksMustMatchTheRig) {
 }
 
 }  // namespace
-}  // namespace umbra::initialize
+}  // namespace umbra::initialize::initialize_badarg_test

@@ -14,6 +14,7 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/body/pose.h"
+#include "umbra/body/pose_builder.h"
 #include "umbra/body/shape_space.h"
 #include "umbra/estimate/estimator.h"
 #include "umbra/estimate/local_search.h"
@@ -37,12 +38,6 @@ using body::ParameterSet;
 using Clock = std::chrono::steady_clock;
 
 const ParameterSet& Set() { return ParameterSet::Tracking(); }
-
-int Param(const char* name) {
-  const int i = Set().Find(name);
-  UMBRA_CHECK(i >= 0, std::string("tracking set lacks ") + name);
-  return i;
-}
 
 double WrapAngle(double a) { return std::remainder(a, 2 * math::kPi); }
 
@@ -241,7 +236,7 @@ std::vector<PosePrior::Group> PriorGroups(double foreground_px) {
   for (const auto& [names, weights] : limbs) {
     PosePrior::Group g;
     for (const char* n : names) {
-      g.params.push_back(Param(n));
+      g.params.push_back(body::TrackingParam(n));
       for (const int part : Set().MovedParts(g.params.back())) g.parts.set(part);
     }
     g.weights = weights;
@@ -284,7 +279,8 @@ Eigen::Vector2d UpperCentre(const body::BodyModel& model, const Eigen::VectorXd&
       ++n;
     }
   return n > 0 ? Eigen::Vector2d(sum / n)
-               : Eigen::Vector2d(pose[Param("BEC.x")], pose[Param("BEC.y")]);
+               : Eigen::Vector2d(pose[body::TrackingParam("BEC.x")],
+                                 pose[body::TrackingParam("BEC.y")]);
 }
 
 // Height of the top of the model in `pose` above its lowest vertex.
@@ -532,10 +528,10 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
     for (size_t k = 0; k < keys.size(); ++k)
       for (const double h : headings) candidates.push_back({static_cast<int>(k), h, {}, 0});
   Eigen::VectorXd root_step = Eigen::VectorXd::Zero(Set().size());
-  root_step[Param("BEC.x")] = 100;
-  root_step[Param("BEC.y")] = 100;
-  root_step[Param("BEC.z")] = 50;
-  root_step[Param("BEC.rt")] = math::DegToRad(12);
+  root_step[body::TrackingParam("BEC.x")] = 100;
+  root_step[body::TrackingParam("BEC.y")] = 100;
+  root_step[body::TrackingParam("BEC.z")] = 50;
+  root_step[body::TrackingParam("BEC.rt")] = math::DegToRad(12);
   std::vector<int> spent(candidates.size(), 0);
   tbb::parallel_for(size_t{0}, candidates.size(), [&](size_t i) {
     Candidate& c = candidates[i];
@@ -543,8 +539,8 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
     Eigen::VectorXd pose =
         PlaceKeyPose(model, keys[c.key].pose, c.heading, fp.upper_centre, hull.floor_z);
     const Eigen::Vector2d shift = fp.upper_centre - UpperCentre(model, pose, hull.floor_z);
-    pose[Param("BEC.x")] += shift.x();
-    pose[Param("BEC.y")] += shift.y();
+    pose[body::TrackingParam("BEC.x")] += shift.x();
+    pose[body::TrackingParam("BEC.y")] += shift.y();
     estimate::CompassSearchOptions o;
     o.max_evaluations = 48;
     o.min_step_fraction = 1.0 / 8;
@@ -562,8 +558,9 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
       bool distinct = true;
       for (const size_t j : picked)
         if (candidates[i].key == candidates[j].key &&
-            std::abs(WrapAngle(candidates[i].pose[Param("BEC.rt")] -
-                               candidates[j].pose[Param("BEC.rt")])) < math::DegToRad(45))
+            std::abs(WrapAngle(candidates[i].pose[body::TrackingParam("BEC.rt")] -
+                               candidates[j].pose[body::TrackingParam("BEC.rt")])) <
+                math::DegToRad(45))
           distinct = false;
       if (distinct) picked.push_back(i);
     }
@@ -580,16 +577,16 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
   if (travelling) {
     // The best candidate facing the direction of travel is always among them.
     for (const size_t i : by_error())
-      if (std::abs(WrapAngle(candidates[i].pose[Param("BEC.rt")] - travel_heading)) <
+      if (std::abs(WrapAngle(candidates[i].pose[body::TrackingParam("BEC.rt")] - travel_heading)) <
           math::DegToRad(30)) {
         if (std::find(local.begin(), local.end(), i) == local.end()) local.push_back(i);
         break;
       }
   }
   Eigen::VectorXd all_step = 0.5 * sigma;
-  all_step[Param("BEC.x")] = all_step[Param("BEC.y")] = 60;
-  all_step[Param("BEC.z")] = 30;
-  all_step[Param("BEC.rt")] = math::DegToRad(8);
+  all_step[body::TrackingParam("BEC.x")] = all_step[body::TrackingParam("BEC.y")] = 60;
+  all_step[body::TrackingParam("BEC.z")] = 30;
+  all_step[body::TrackingParam("BEC.rt")] = math::DegToRad(8);
   spent.resize(candidates.size() + local.size(), 0);
   tbb::parallel_for(size_t{0}, local.size(), [&](size_t n) {
     Candidate& c = candidates[local[n]];
@@ -610,7 +607,7 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
   std::vector<size_t> picked = distinct_best(3, order);
   if (travelling)
     for (const size_t i : order)
-      if (std::abs(WrapAngle(candidates[i].pose[Param("BEC.rt")] - travel_heading)) <
+      if (std::abs(WrapAngle(candidates[i].pose[body::TrackingParam("BEC.rt")] - travel_heading)) <
           math::DegToRad(30)) {
         if (std::find(picked.begin(), picked.end(), i) == picked.end()) picked.push_back(i);
         break;
@@ -655,8 +652,8 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
       const Footprint& now = frames[f].footprint;
       const Footprint& before = frames[f - 1].footprint;
       if (now.found && before.found) {
-        start[Param("BEC.x")] += now.upper_centre.x() - before.upper_centre.x();
-        start[Param("BEC.y")] += now.upper_centre.y() - before.upper_centre.y();
+        start[body::TrackingParam("BEC.x")] += now.upper_centre.x() - before.upper_centre.x();
+        start[body::TrackingParam("BEC.y")] += now.upper_centre.y() - before.upper_centre.y();
       }
       observe::SilhouetteError silhouette(*key_models[h.key], Set(), rig, options.detail_px);
       silhouette.SetFrame(frames[f].masks);
@@ -702,14 +699,14 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
         hi << Eigen::VectorXd::Constant(sm.m, kShapeBoundSd), Eigen::VectorXd::Constant(n, 150.0);
         auto objective = [&](const Eigen::VectorXd& v) {
           std::vector<Eigen::VectorXd> moved = p;
-          for (int f = 0; f < n; ++f) moved[f][Param("BEC.z")] += v[sm.m + f];
+          for (int f = 0; f < n; ++f) moved[f][body::TrackingParam("BEC.z")] += v[sm.m + f];
           return fit.Error(sm.Shape(v.head(sm.m)), moved) +
                  prior_weight * v.head(sm.m).squaredNorm();
         };
         const VectorSearch s = MinimiseByCompass(objective, x, step, lo, hi, 160, 1.0 / 8);
         evaluations += static_cast<std::int64_t>(s.evaluations) * n;
         z = s.x.head(sm.m);
-        for (int f = 0; f < n; ++f) p[f][Param("BEC.z")] += s.x[sm.m + f];
+        for (int f = 0; f < n; ++f) p[f][body::TrackingParam("BEC.z")] += s.x[sm.m + f];
         // The poses with the new shape.
         const body::BodyModel model(sm.Shape(z));
         std::vector<estimate::CompassSearchResult> polished(n);
@@ -776,7 +773,7 @@ InitResult Initialize(const io::Capture& capture, const InitOptions& options) {
                           result.coefficients.cwiseAbs().maxCoeff() >= kShapeBoundSd - 1e-9;
   result.scale_warning = result.stature_mm < kMinPlausibleStatureMm ||
                          result.stature_mm > kMaxPlausibleStatureMm || result.shape_at_bound;
-  result.heading_deg = math::RadToDeg(WrapAngle(pose[Param("BEC.rt")]));
+  result.heading_deg = math::RadToDeg(WrapAngle(pose[body::TrackingParam("BEC.rt")]));
   result.cameras = FitPerCamera(silhouette, frames[0].masks, pose);
   double iou = 0;
   for (const CameraFit& c : result.cameras) {

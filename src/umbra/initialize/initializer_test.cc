@@ -12,7 +12,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/atomic_file.h"
 
-namespace umbra::initialize {
+namespace umbra::initialize::initializer_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -106,4 +106,4 @@ TEST(Initialize, WritesIntoCaptureTomlKeepingAHandGivenPoseUnlessForced) {
 }
 
 }  // namespace
-}  // namespace umbra::initialize
+}  // namespace umbra::initialize::initializer_test

@@ -17,8 +17,6 @@ namespace {
 using body::ParameterSet;
 using math::DegToRad;
 
-int Param(const char* name) { return body::TrackingParam(name); }
-
 // The initialiser's neutral stance: knees 3 degrees, arms 22 degrees out.
 body::PoseBuilder Builder() { return body::PoseBuilder(3, 22); }
 
@@ -86,10 +84,10 @@ Eigen::VectorXd PlaceKeyPose(const body::BodyModel& model, const Eigen::VectorXd
   const ParameterSet& set = ParameterSet::Tracking();
   UMBRA_CHECK(key.size() == set.size(), "PlaceKeyPose: not a tracking-set pose");
   Eigen::VectorXd pose = key;
-  pose[Param("BEC.rt")] += heading;
-  pose[Param("BEC.x")] = pelvis_xy.x();
-  pose[Param("BEC.y")] = pelvis_xy.y();
-  pose[Param("BEC.z")] = 0;
+  pose[body::TrackingParam("BEC.rt")] += heading;
+  pose[body::TrackingParam("BEC.x")] = pelvis_xy.x();
+  pose[body::TrackingParam("BEC.y")] = pelvis_xy.y();
+  pose[body::TrackingParam("BEC.z")] = 0;
   set.Clamp(pose);
   body::PoseState state(model);
   state.Update(set.ToAngles(pose));
@@ -99,7 +97,7 @@ Eigen::VectorXd PlaceKeyPose(const body::BodyModel& model, const Eigen::VectorXd
     lowest = static_cast<float>(
         std::min(state.JointCentre(body::kFBL).z(), state.JointCentre(body::kFBR).z()) -
         body::kSoleThicknessMm);
-  pose[Param("BEC.z")] = floor_z - lowest;
+  pose[body::TrackingParam("BEC.z")] = floor_z - lowest;
   return pose;
 }
 

@@ -41,7 +41,7 @@ std::string Num(double v) {
   return s;
 }
 
-std::string Quote(const std::string& s) {
+std::string TomlQuote(const std::string& s) {
   std::string out = "\"";
   for (unsigned char c : s) {
     switch (c) {
@@ -77,7 +77,7 @@ std::string Vec(const Eigen::VectorXd& v) {
 }
 
 std::string Box(const CaptureBox& b) {
-  return "name = " + Quote(b.name) + "\ncentre = " + Vec(b.centre) + "\nsize = " + Vec(b.size) +
+  return "name = " + TomlQuote(b.name) + "\ncentre = " + Vec(b.centre) + "\nsize = " + Vec(b.size) +
          "\nyaw_deg = " + Num(b.yaw_deg) + "\n";
 }
 
@@ -469,11 +469,11 @@ std::string CaptureToml(const Capture& c, const fs::path& dir) {
   std::ostringstream o;
   o << "# umbra capture: one recording, real or simulated. Format: docs/capture-format.md.\n"
     << "# Paths are relative to this file's folder; units mm, deg, s.\n";
-  o << "format = " << Quote(kCaptureFormat) << "\nversion = " << kCaptureVersion << "\n";
-  if (!c.generator.empty()) o << "generator = " << Quote(c.generator) << "\n";
-  o << "fps = " << Num(c.fps) << "\nrealism = " << Quote(c.realism) << "\nseed = " << c.seed
+  o << "format = " << TomlQuote(kCaptureFormat) << "\nversion = " << kCaptureVersion << "\n";
+  if (!c.generator.empty()) o << "generator = " << TomlQuote(c.generator) << "\n";
+  o << "fps = " << Num(c.fps) << "\nrealism = " << TomlQuote(c.realism) << "\nseed = " << c.seed
     << "\nimage_size = [" << c.width << ", " << c.height << "]\n";
-  if (!c.rig_calibration.empty()) o << "rig_calibration = " << Quote(c.rig_calibration) << "\n";
+  if (!c.rig_calibration.empty()) o << "rig_calibration = " << TomlQuote(c.rig_calibration) << "\n";
   o << "\n[frames]\nstart = " << c.first_frame << "\ncount = " << c.frame_count << "\n";
   if (c.calibration_note.present) {
     const CaptureCalibrationNote& n = c.calibration_note;
@@ -481,22 +481,22 @@ std::string CaptureToml(const Capture& c, const fs::path& dir) {
       << "rotation = [";
     for (int r = 0; r < 3; ++r) o << (r ? ", " : "") << Vec(n.rotation.row(r).transpose());
     o << "]\ntranslation = " << Vec(n.translation) << "\nscale = " << Num(n.scale) << "\n";
-    if (!n.floor.empty()) o << "floor = " << Quote(n.floor) << "\n";
-    if (!n.notes.empty()) o << "notes = " << Quote(n.notes) << "\n";
+    if (!n.floor.empty()) o << "floor = " << TomlQuote(n.floor) << "\n";
+    if (!n.notes.empty()) o << "notes = " << TomlQuote(n.notes) << "\n";
   }
   for (const CaptureCamera& cam : c.cameras) {
-    o << "\n[[cameras]]\nname = " << Quote(cam.name) << "\ncalibration = " << Quote(cam.calibration)
-      << "\n";
+    o << "\n[[cameras]]\nname = " << TomlQuote(cam.name)
+      << "\ncalibration = " << TomlQuote(cam.calibration) << "\n";
     if (!cam.original_calibration.empty())
-      o << "original_calibration = " << Quote(cam.original_calibration) << "\n";
-    o << "images = " << Quote(cam.images) << "\n";
+      o << "original_calibration = " << TomlQuote(cam.original_calibration) << "\n";
+    o << "images = " << TomlQuote(cam.images) << "\n";
     if (cam.frame_offset != 0) o << "frame_offset = " << cam.frame_offset << "\n";
     if (cam.images_decoded_frames > 0)
       o << "images_decoded_frames = " << cam.images_decoded_frames << "\n";
-    if (!cam.silhouettes.empty()) o << "silhouettes = " << Quote(cam.silhouettes) << "\n";
-    if (!cam.labels.empty()) o << "labels = " << Quote(cam.labels) << "\n";
+    if (!cam.silhouettes.empty()) o << "silhouettes = " << TomlQuote(cam.silhouettes) << "\n";
+    if (!cam.labels.empty()) o << "labels = " << TomlQuote(cam.labels) << "\n";
     if (!cam.background.empty())
-      o << "background = " << Quote(cam.background)
+      o << "background = " << TomlQuote(cam.background)
         << "\nbackground_frames = " << cam.background_frames << "\n";
     if (cam.background_decoded_frames > 0)
       o << "background_decoded_frames = " << cam.background_decoded_frames << "\n";
@@ -516,32 +516,33 @@ std::string CaptureToml(const Capture& c, const fs::path& dir) {
   o << "\n[scene]\nfloor_z = " << Num(s.floor_z) << "\n";
   if (s.light_direction.norm() > 0) o << "light_direction = " << Vec(s.light_direction) << "\n";
   for (const CaptureBox& b : s.furniture) o << "\n[[scene.furniture]]\n" << Box(b);
-  o << "\n[scene.occluder]\ntype = " << Quote(s.occluder) << "\n";
+  o << "\n[scene.occluder]\ntype = " << TomlQuote(s.occluder) << "\n";
   for (const CaptureBox& b : s.occluder_boxes) o << "\n[[scene.occluder.boxes]]\n" << Box(b);
-  o << "\n[scene.dynamic]\ntype = " << Quote(s.dynamic.type) << "\n";
+  o << "\n[scene.dynamic]\ntype = " << TomlQuote(s.dynamic.type) << "\n";
   if (s.dynamic.type == "door") {
     o << "hinge = " << Vec(s.dynamic.hinge) << "\nsize = " << Vec(s.dynamic.size)
       << "\nclosed_yaw_deg = " << Num(s.dynamic.closed_yaw_deg)
       << "\nswing_deg = " << Num(s.dynamic.swing_deg) << "\nperiod_s = " << Num(s.dynamic.period_s)
       << "\n";
   } else if (s.dynamic.type == "box") {
-    o << "attached_to = " << Quote(s.dynamic.attached_to) << "\noffset = " << Vec(s.dynamic.offset)
-      << "\nsize = " << Vec(s.dynamic.size) << "\n";
+    o << "attached_to = " << TomlQuote(s.dynamic.attached_to)
+      << "\noffset = " << Vec(s.dynamic.offset) << "\nsize = " << Vec(s.dynamic.size) << "\n";
   }
   o << "\n[scene.second_person]\nenabled = " << (s.second_person ? "true" : "false") << "\n";
-  if (!s.second_person_motion.empty()) o << "motion = " << Quote(s.second_person_motion) << "\n";
+  if (!s.second_person_motion.empty())
+    o << "motion = " << TomlQuote(s.second_person_motion) << "\n";
 
   for (const CaptureSubject& sub : c.subjects) {
-    o << "\n[[subjects]]\nname = " << Quote(sub.name) << "\n";
-    if (!sub.shape_file.empty()) o << "shape = " << Quote(sub.shape_file) << "\n";
+    o << "\n[[subjects]]\nname = " << TomlQuote(sub.name) << "\n";
+    if (!sub.shape_file.empty()) o << "shape = " << TomlQuote(sub.shape_file) << "\n";
     if (!sub.initial_set.empty()) {
       const body::ParameterSet& set = body::ParameterSet::Get(sub.initial_set, toml_path);
       if (sub.initial_values.size() != set.size())
         throw InputError(
             toml_path, "subjects.initial_pose",
             "expected " + std::to_string(set.size()) + " values for set '" + sub.initial_set + "'");
-      o << "\n[subjects.initial_pose]\nset = " << Quote(sub.initial_set) << "\nparameters = [";
-      for (int i = 0; i < set.size(); ++i) o << (i ? ", " : "") << Quote(set.parameter(i).name);
+      o << "\n[subjects.initial_pose]\nset = " << TomlQuote(sub.initial_set) << "\nparameters = [";
+      for (int i = 0; i < set.size(); ++i) o << (i ? ", " : "") << TomlQuote(set.parameter(i).name);
       o << "]\nvalues = " << Vec(sub.initial_values) << "\n";
     }
     if (sub.shape_file.empty() && sub.shape) {
@@ -555,10 +556,10 @@ std::string CaptureToml(const Capture& c, const fs::path& dir) {
   const CaptureGroundTruth& g = c.groundtruth;
   if (!g.joints.empty() || !g.motion.empty() || !g.shape.empty() || !g.notes.empty()) {
     o << "\n[groundtruth]\n";
-    if (!g.joints.empty()) o << "joints = " << Quote(g.joints) << "\n";
-    if (!g.motion.empty()) o << "motion = " << Quote(g.motion) << "\n";
-    if (!g.shape.empty()) o << "shape = " << Quote(g.shape) << "\n";
-    if (!g.notes.empty()) o << "notes = " << Quote(g.notes) << "\n";
+    if (!g.joints.empty()) o << "joints = " << TomlQuote(g.joints) << "\n";
+    if (!g.motion.empty()) o << "motion = " << TomlQuote(g.motion) << "\n";
+    if (!g.shape.empty()) o << "shape = " << TomlQuote(g.shape) << "\n";
+    if (!g.notes.empty()) o << "notes = " << TomlQuote(g.notes) << "\n";
   }
   return o.str();
 }

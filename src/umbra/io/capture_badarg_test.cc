@@ -13,7 +13,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
-namespace umbra::io {
+namespace umbra::io::capture_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -282,9 +282,9 @@ TEST(CaptureBadArg, BadSceneLayers) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::capture_badarg_test
 
-namespace umbra::io {
+namespace umbra::io::capture_badarg_test {
 namespace {
 
 TEST(CaptureBadArg, CaptureNewKeys) {
@@ -322,4 +322,4 @@ TEST(CaptureBadArg, CaptureNewKeys) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::capture_badarg_test

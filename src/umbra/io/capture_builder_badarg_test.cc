@@ -11,7 +11,7 @@
 #include "umbra/io/capture_builder.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::io {
+namespace umbra::io::capture_builder_badarg_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -238,4 +238,4 @@ TEST(CaptureNewBadArg, TruncatedImages) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::capture_builder_badarg_test

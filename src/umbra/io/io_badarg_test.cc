@@ -12,7 +12,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/util/error.h"
 
-namespace umbra::io {
+namespace umbra::io::io_badarg_test {
 namespace {
 
 using ::testing::AllOf;
@@ -97,4 +97,4 @@ TEST(JointTrackBadArg, ShortRowAndNonNumber) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::io_badarg_test

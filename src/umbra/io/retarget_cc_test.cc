@@ -7,7 +7,7 @@
 #include "umbra/io/retarget.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::io {
+namespace umbra::io::retarget_cc_test {
 namespace {
 
 std::filesystem::path Clip(const std::string& name) {
@@ -102,4 +102,4 @@ TEST(RetargetCcBase, AWalkAgreesWithADazStyleWalk) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::retarget_cc_test

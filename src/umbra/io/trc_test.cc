@@ -11,7 +11,7 @@
 #include "umbra/io/motion_file.h"
 #include "umbra/testing/shared_data.h"
 
-namespace umbra::io {
+namespace umbra::io::trc_test {
 namespace {
 
 using ::testing::HasSubstr;
@@ -180,4 +180,4 @@ TEST(TrcBadArg, CountsUnitsAndKeysAreChecked) {
 }
 
 }  // namespace
-}  // namespace umbra::io
+}  // namespace umbra::io::trc_test

@@ -6,26 +6,11 @@
 #include <set>
 
 #include "umbra/body/kinematics.h"
+#include "umbra/learn/root_index.h"
 #include "umbra/math/rotation.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
-namespace {
-
-struct Root {
-  int t[3], r[3];
-};
-Root RootOf(const body::ParameterSet& set) {
-  Root root;
-  for (int a = 0; a < 3; ++a) {
-    root.t[a] = set.Find(std::string("BEC.") + "xyz"[a]);
-    root.r[a] = set.Find(std::string("BEC.r") + "tnb"[a]);
-    UMBRA_CHECK(root.t[a] >= 0 && root.r[a] >= 0, "parameter set without a free root");
-  }
-  return root;
-}
-
-}  // namespace
 
 const char* FrameCaseName(FrameCase c) {
   switch (c) {
@@ -66,7 +51,7 @@ bool ChangeDetector::Moved(const std::vector<cv::Mat>& images) {
 }
 
 Eigen::Isometry3d RootTransform(const body::ParameterSet& set, const Eigen::VectorXd& pose) {
-  const Root root = RootOf(set);
+  const RootIndex root = RootIndexOf(set);
   Eigen::Isometry3d h = Eigen::Isometry3d::Identity();
   h.linear() = body::PelvisBaseOrientation() *
                math::EulerTnbToMatrix({pose[root.r[0]], pose[root.r[1]], pose[root.r[2]]});
@@ -76,7 +61,7 @@ Eigen::Isometry3d RootTransform(const body::ParameterSet& set, const Eigen::Vect
 
 void SetRootTransform(const body::ParameterSet& set, const Eigen::Isometry3d& h,
                       Eigen::VectorXd& pose) {
-  const Root root = RootOf(set);
+  const RootIndex root = RootIndexOf(set);
   const Eigen::Vector3d r =
       math::MatrixToEulerTnb(body::PelvisBaseOrientation().transpose() * h.linear());
   for (int a = 0; a < 3; ++a) {

@@ -8,7 +8,7 @@
 
 #include "umbra/sim/builtin_motion.h"
 
-namespace umbra::learn {
+namespace umbra::learn::prediction_test {
 namespace {
 
 io::Motion Walk() { return sim::MakeBuiltinMotion("walk-circle", body::Shape::MeanMale()); }
@@ -97,4 +97,4 @@ TEST(Prediction, NewVerticesWaitForTheirDelay) {
 }
 
 }  // namespace
-}  // namespace umbra::learn
+}  // namespace umbra::learn::prediction_test

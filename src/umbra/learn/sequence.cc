@@ -6,25 +6,12 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/io/load_motion.h"
+#include "umbra/learn/root_index.h"
 #include "umbra/math/rotation.h"
 #include "umbra/util/error.h"
 
 namespace umbra::learn {
 namespace {
-
-struct RootIndex {
-  int t[3];  // BEC.x, BEC.y, BEC.z
-  int r[3];  // BEC.rt, BEC.rn, BEC.rb
-};
-RootIndex Root(const body::ParameterSet& set) {
-  RootIndex idx;
-  for (int a = 0; a < 3; ++a) {
-    idx.t[a] = set.Find(std::string("BEC.") + "xyz"[a]);
-    idx.r[a] = set.Find(std::string("BEC.r") + "tnb"[a]);
-    UMBRA_CHECK(idx.t[a] >= 0 && idx.r[a] >= 0, "parameter set without a free root");
-  }
-  return idx;
-}
 
 // a + w (b - a), root rotations along the shorter way.
 Eigen::VectorXd Mix(const RootIndex& root, const Eigen::VectorXd& a, const Eigen::VectorXd& b,
@@ -39,7 +26,7 @@ Eigen::VectorXd Mix(const RootIndex& root, const Eigen::VectorXd& a, const Eigen
 }  // namespace
 
 double Heading(const body::ParameterSet& set, const Eigen::VectorXd& pose) {
-  const RootIndex root = Root(set);
+  const RootIndex root = RootIndexOf(set);
   const Eigen::Matrix3d r =
       body::PelvisBaseOrientation() *
       math::EulerTnbToMatrix({pose[root.r[0]], pose[root.r[1]], pose[root.r[2]]});
@@ -51,7 +38,7 @@ double Heading(const body::ParameterSet& set, const Eigen::VectorXd& pose) {
 Eigen::VectorXd TurnAndShift(const body::ParameterSet& set, const Eigen::VectorXd& pose,
                              double angle, const Eigen::Vector2d& pivot,
                              const Eigen::Vector2d& shift) {
-  const RootIndex root = Root(set);
+  const RootIndex root = RootIndexOf(set);
   Eigen::VectorXd out = pose;
   const Eigen::Matrix3d turn =
       Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
@@ -90,7 +77,7 @@ LabelledMotion Resample(const LabelledMotion& clip, double fps) {
 LabelledMotion Concatenate(const std::vector<LabelledMotion>& clips, const ConcatOptions& options) {
   if (clips.empty()) throw InputError("--clips", "", "expected at least one clip");
   const body::ParameterSet& set = *clips[0].motion.set;
-  const RootIndex root = Root(set);
+  const RootIndex root = RootIndexOf(set);
   LabelledMotion out;
   out.motion = clips[0].motion;
   out.motion.fps = options.fps;

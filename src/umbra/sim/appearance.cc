@@ -12,8 +12,8 @@ namespace {
 
 using body::SurfaceTemplate;
 
-constexpr double kAmbient = 0.45;
-constexpr double kDiffuse = 0.62;
+constexpr double kSkinAmbient = 0.45;
+constexpr double kSkinDiffuse = 0.62;
 
 Region PartRegion(int part) {
   switch (part) {
@@ -277,7 +277,7 @@ Mesh PersonMesh(const std::vector<Eigen::Vector3f>& world,
   for (std::size_t v = 0; v < world.size(); ++v) {
     const float lambert = std::max(0.0f, normals[v].dot(l));
     const float sky = 0.08f * normals[v].z();  // a little light from above
-    m.colours[v] = albedo[v] * static_cast<float>(kAmbient + sky + kDiffuse * lambert);
+    m.colours[v] = albedo[v] * static_cast<float>(kSkinAmbient + sky + kSkinDiffuse * lambert);
   }
   return m;
 }

@@ -19,7 +19,7 @@
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
-namespace umbra::track {
+namespace umbra::track::offline_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -270,4 +270,4 @@ TEST(TrackOfflineBadArg, RefusesWhatItDoesNotDo) {
 }
 
 }  // namespace
-}  // namespace umbra::track
+}  // namespace umbra::track::offline_test

@@ -15,7 +15,7 @@
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
-namespace umbra::track {
+namespace umbra::track::scene_tracker_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -291,4 +291,4 @@ TEST(SceneTracker, ResumeWithoutACheckpointStartsAfresh) {
 }
 
 }  // namespace
-}  // namespace umbra::track
+}  // namespace umbra::track::scene_tracker_test

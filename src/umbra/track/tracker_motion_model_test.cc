@@ -16,7 +16,7 @@
 #include "umbra/testing/shared_data.h"
 #include "umbra/track/tracker.h"
 
-namespace umbra::track {
+namespace umbra::track::tracker_motion_model_test {
 namespace {
 
 namespace fs = std::filesystem;
@@ -133,4 +133,4 @@ TEST(TrackerMotionModel, AGraphOfAnotherSetIsRefused) {
 }
 
 }  // namespace
-}  // namespace umbra::track
+}  // namespace umbra::track::tracker_motion_model_test
