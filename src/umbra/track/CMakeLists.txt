@@ -1,5 +1,5 @@
 # track: a tracking run: the frame loop, the outputs written as it goes, checkpoints and resume.
-umbra_add_module(track SOURCES tracker.cc scene_tracker.cc offline.cc
+umbra_add_module(track SOURCES tracker.cc scene_tracker.cc offline.cc motion_model_run.cc
   DEPS umbra::observe umbra::environment umbra::estimate umbra::io umbra::export
     umbra::initialize
   PRIVATE_DEPS umbra::learn TBB::tbb nlohmann_json::nlohmann_json ${OpenCV_LIBS})

@@ -26,6 +26,7 @@
 #include "umbra/observe/foreground.h"
 #include "umbra/observe/silhouette_error.h"
 #include "umbra/render/triangle_index.h"
+#include "umbra/track/motion_model_run.h"
 #include "umbra/util/atomic_file.h"
 #include "umbra/util/error.h"
 
@@ -60,6 +61,11 @@ struct Person {
   std::unique_ptr<io::JointTrackWriter> joints;
   std::unique_ptr<io::FrameStatsWriter> stats;
   std::unique_ptr<io::EstimateLogWriter> estimates;
+  // With --motion-model: the person's own graph and reduced steps (a graph holds one person's
+  // motion and where it is in it), the step of the last frame and the errors so far.
+  std::unique_ptr<MotionModelRun> learned;
+  estimate::Estimator* previous = nullptr;
+  std::vector<double> errors;
 };
 
 // run.json of one subject's folder: the one-person settings, and what the scene adds.
@@ -101,10 +107,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   validate.cameras = options.cameras;
   io::ValidateCapture(capture, validate);
   const std::string toml = capture.Resolve("capture.toml").string();
-  if (!options.motion_model.empty())
-    throw InputError("--motion-model", options.motion_model,
-                     "the self-trained motion model tracks one subject without --appearance or "
-                     "--layers");
+  if (!options.motion_model.empty() && options.resume)
+    throw InputError("--resume", "", "a run with --motion-model cannot be resumed");
   const body::ParameterSet& set = body::ParameterSet::Get(options.set);
   std::vector<int> subject_index;
   if (options.subjects.empty()) {
@@ -121,6 +125,10 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     }
   }
   if (subject_index.empty()) throw InputError(toml, "key subjects", "no subject to track");
+  if (!options.motion_model_out.empty() && subject_index.size() > 1)
+    throw InputError("--save-graph", options.motion_model_out,
+                     "several people are tracked, each with a graph of their own: it is saved "
+                     "as motion_graph.umg in their folder");
   {
     std::set<std::string> names;
     for (int i : subject_index) {
@@ -180,6 +188,10 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     p->out = several ? out / s.name : out;
     p->model = std::make_unique<body::BodyModel>(*s.shape);
     p->estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
+    p->previous = p->estimator.get();
+    if (!options.motion_model.empty())
+      p->learned = std::make_unique<MotionModelRun>(options, set, capture.fps, estimator_options,
+                                                    p->out.filename().string());
     p->shape = std::make_unique<observe::SilhouetteError>(*p->model, set, rig, options.detail_px,
                                                           1 + p->estimator->CoarseLevel());
     if (options.appearance)
@@ -257,7 +269,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     for (const auto& p : people) {
       fs::create_directories(p->out);
       io::WriteRunSettings(p->out / "run.json", settings_of(*p));
-      io::FrameStatsWriter(p->out / "stats.csv", /*append=*/false);
+      io::FrameStatsWriter(p->out / "stats.csv", /*append=*/false,
+                           /*motion_case=*/p->learned != nullptr);
       io::JointTrackWriter(p->out / "joints.csv", io::UmbraJointNames());
       io::EstimateLogWriter(p->out / "estimates.bin", set.size(), /*append=*/false);
       p->estimator->Initialize(p->pose);
@@ -269,6 +282,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
                                                        /*append=*/true);
     p->estimates = std::make_unique<io::EstimateLogWriter>(p->out / "estimates.bin", set.size(),
                                                            /*append=*/true);
+    if (p->learned) p->learned->Start(p->out);
   }
 
   std::unique_ptr<tbb::global_control> threads;
@@ -431,7 +445,15 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
         p.colour->SetFrame(voxels, blocked);
         evaluator = p.colour.get();
       }
-      const estimate::FrameResult r = p.estimator->Step(*evaluator, frame, p.seed);
+      // Alg. 6.1 with a motion model: no motion, known motion or unknown motion (the full step).
+      MotionModelRun::Choice choice{.step = p.estimator.get()};
+      if (p.learned)
+        choice = p.learned->Choose(masks, p.motion.poses, p.errors, *evaluator, p.estimator.get(),
+                                   p.previous);
+      estimate::FrameResult r = choice.step->Step(*evaluator, frame, p.seed);
+      p.previous = choice.step;
+      r.evaluations += choice.extra_evaluations;
+      p.errors.push_back(r.estimate_error);
       p.pose = r.estimate;
       p.motion.poses.push_back(r.estimate);
       body::PoseState state(*p.model);
@@ -449,7 +471,8 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
                       .restarts = r.restarts,
                       .estimate_error = r.estimate_error,
                       .retried = r.retried,
-                      .motion_case = {}});
+                      .motion_case = p.learned ? learn::FrameCaseName(choice.frame_case) : ""});
+      if (p.learned) p.learned->Observe(frame, r.estimate, choice, summary);
       p.estimates->Write({.frame = frame, .error = r.estimate_error, .pose = r.estimate});
       summary.seconds += r.seconds;
       summary.evaluations += r.evaluations;
@@ -462,7 +485,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     checkpoint.frame = frame;
     checkpoint.subjects = subjects;
     for (const auto& p : people) {
-      const estimate::ParticleSet& particles = p->estimator->particles();
+      const estimate::ParticleSet& particles = p->previous->particles();
       checkpoint.people.push_back({.frame = frame,
                                    .states = particles.states(),
                                    .weights = particles.weights(),
@@ -489,6 +512,10 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
   }
   summary.frames = count;
   for (const auto& p : people) {
+    if (p->learned)
+      p->learned->Finish(options.motion_model_out.empty() ? p->out / "motion_graph.umg"
+                                                          : fs::path(options.motion_model_out),
+                         p->out, summary);
     io::WriteMotion(p->out / "motion.json", p->motion);  // atomically, as every writer
     io::WriteBvh(p->out / "motion.bvh", io::MotionToBvh(p->motion));
     io::WriteTrc(p->out / "motion.trc", io::ComputeJointTrack(p->motion), p->motion.fps);

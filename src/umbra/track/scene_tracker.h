@@ -38,8 +38,10 @@ bool UsesSceneTracker(const io::Capture& capture, const TrackOptions& options);
 
 // Runs it. Refuses, before any work starts, what Track() refuses, plus: a subject without a shape
 // or an initial pose, an unknown or repeated --subjects name, --appearance or --layers on a
-// capture without colour images, and --motion-model; with --resume, a checkpoint of other
-// subjects (or of a one-person run), a subject's folder gone and a run.json of other settings.
+// capture without colour images, --save-graph with several people (each person learns a graph of
+// their own, saved in their folder) and --resume with --motion-model; with --resume, a
+// checkpoint of other subjects (or of a one-person run), a subject's folder gone and a run.json
+// of other settings.
 // `progress` is called after every frame (after its checkpoint) with the last subject's result.
 TrackSummary TrackScene(const io::Capture& capture, const std::filesystem::path& out,
                         const TrackOptions& options,

@@ -124,6 +124,60 @@ TEST(SceneTrackerBadArg, SubjectsWithoutShapesAndUnknownNames) {
   o.appearance = true;  // a clean capture has no colours to learn
   EXPECT_THAT([&] { Track(good, out, o); },
               ::testing::ThrowsMessage<InputError>(HasSubstr("colour")));
+  // Each person learns a graph of their own: one --save-graph path cannot hold them.
+  o = Small();
+  o.motion_model = (out / "graph.umg").string();
+  o.motion_model_out = (out / "saved.umg").string();
+  EXPECT_THAT([&] { Track(good, out, o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("their own")));
+  o.motion_model_out.clear();
+  o.resume = true;
+  EXPECT_THAT([&] { Track(good, out, o); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("cannot be resumed")));
+}
+
+// The self-trained motion model (Alg. 6.1) for several people: each learns a graph of their own
+// motion, saved in their folder. A second run that starts from one person's graph predicts most
+// of that person's frames from it (the same walk again) and needs fewer evaluations; every
+// person stays on their own truth.
+TEST(SceneTracker, EveryPersonLearnsAndUsesAMotionGraph) {
+  const io::Capture capture = io::ReadCapture(TwoPeople());
+  const fs::path first_out = testing::ScratchDir("scene_motion_first");
+  TrackOptions first = Small();
+  first.motion_model = (first_out / "none.umg").string();  // no file: start empty
+  const TrackSummary learned = Track(capture, first_out, first);
+  EXPECT_TRUE(learned.motion_model);
+  EXPECT_EQ(learned.known_frames + learned.no_motion_frames + learned.unknown_frames, 2 * 14);
+  for (const char* person : {"person1", "person2"}) {
+    EXPECT_TRUE(fs::exists(first_out / person / "motion_graph.umg")) << person;
+    EXPECT_THAT(ReadWholeFile(first_out / person / "stats.csv"), HasSubstr(",motion_case\n"));
+  }
+  // Again, both people starting from person1's graph: person1 retraces its walk, and most of
+  // its frames are predicted.
+  const fs::path again_out = testing::ScratchDir("scene_motion_again");
+  TrackOptions again = Small();
+  again.motion_model = (first_out / "person1" / "motion_graph.umg").string();
+  const TrackSummary s = Track(capture, again_out, again);
+  std::istringstream stats(ReadWholeFile(again_out / "person1" / "stats.csv"));
+  int known = 0;
+  for (std::string row; std::getline(stats, row);) known += row.ends_with(",known");
+  EXPECT_GT(known, 7);
+  EXPECT_LT(s.evaluations, learned.evaluations);
+  // Fewer particles on the predicted frames, and still each estimate keeps its identity: in
+  // every frame it lies closer to its own person than to the other.
+  auto errors = [&](const std::string& estimate, const std::string& truth) {
+    return eval::CompareJointTracks(
+               io::ReadJointTrack(TwoPeople() / "groundtruth" / truth / "joints.csv"),
+               io::ReadJointTrack(again_out / estimate / "joints.csv"))
+        .frames;
+  };
+  for (const auto& [person, other] :
+       {std::pair{"person1", "person2"}, std::pair{"person2", "person1"}}) {
+    const auto own = errors(person, person), others = errors(person, other);
+    ASSERT_EQ(own.size(), 14u);
+    for (size_t f = 0; f < own.size(); ++f)
+      EXPECT_LT(own[f].mean_mm, others[f].mean_mm) << person << " frame " << f;
+  }
 }
 
 // The two people in colour (realistic images, segmented against a short background clip), 12

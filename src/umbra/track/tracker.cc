@@ -1,7 +1,6 @@
 #include "umbra/track/tracker.h"
 
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +12,6 @@
 
 #include "umbra/body/kinematics.h"
 #include "umbra/body/shape_space.h"
-#include "umbra/estimate/weights.h"
 #include "umbra/export/overlay.h"
 #include "umbra/image/mask.h"
 #include "umbra/initialize/initializer.h"
@@ -23,10 +21,10 @@
 #include "umbra/io/retarget.h"
 #include "umbra/io/run_files.h"
 #include "umbra/io/trc.h"
-#include "umbra/learn/activity.h"
 #include "umbra/learn/prediction.h"
 #include "umbra/observe/foreground.h"
 #include "umbra/observe/silhouette_error.h"
+#include "umbra/track/motion_model_run.h"
 #include "umbra/track/offline.h"
 #include "umbra/track/scene_tracker.h"
 #include "umbra/util/atomic_file.h"
@@ -37,40 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
-
-// The particle set of Alg. 6.1 lines 12-15: the current estimate and the predicted poses,
-// weighted by the observation (Eq. 4.27, sharpened by Eq. 4.29 with beta = 8).
-estimate::ParticleSet PredictedParticles(const Eigen::VectorXd& current,
-                                         const std::vector<Eigen::VectorXd>& predicted,
-                                         const Evaluator& evaluator) {
-  const int n = 1 + static_cast<int>(predicted.size());
-  estimate::ParticleSet p;
-  p.Resize(static_cast<int>(current.size()), n);
-  p.states().col(0) = current;
-  for (int i = 1; i < n; ++i) p.states().col(i) = predicted[i - 1];
-  body::PartMask all;
-  all.set();
-  std::vector<double> errors(n);
-  tbb::parallel_for(0, n, [&](int i) {
-    thread_local std::unique_ptr<Evaluator::Scratch> scratch;
-    thread_local const Evaluator* owner = nullptr;
-    if (!scratch || owner != &evaluator) scratch = evaluator.NewScratch(), owner = &evaluator;
-    errors[i] = evaluator.Error(p.states().col(i), all, *scratch);
-  });
-  for (int i = 0; i < n; ++i) p.errors()[i] = errors[i];
-  Eigen::VectorXd w = estimate::ErrorWeights(p.errors());
-  estimate::WeightFunction::Power(8.0).Apply(w);
-  if (!(w.sum() > 0)) w.setOnes();
-  estimate::NormalizeSum(w);
-  p.weights() = w;
-  return p;
-}
-
-std::vector<cv::Mat> ChangeImages(const std::vector<image::Mask>& masks) {
-  std::vector<cv::Mat> out;
-  for (const auto& m : masks) out.push_back(m.ToMat());
-  return out;
-}
 
 }  // namespace
 
@@ -203,34 +167,13 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   estimator_options.retries = options.retries.value_or(true);
   auto estimator = estimate::MakeEstimator(options.strategy, set, capture.fps, estimator_options);
 
-  // The self-trained motion model (Alg. 6.1): the graph, and the reduced steps as estimators of
-  // the same strategy with scaled particle counts and diffusion.
-  std::unique_ptr<learn::SelfTrainedModel> learned;
-  std::unique_ptr<estimate::Estimator> low, minimal;
+  // The self-trained motion model (Alg. 6.1).
+  std::unique_ptr<MotionModelRun> learned;
   if (!options.motion_model.empty()) {
     if (options.resume)
       throw InputError("--resume", "", "a run with --motion-model cannot be resumed");
-    learn::GraphSettings g;
-    g.set = options.set;
-    g.eps_sn_mm = options.new_graph_eps_sn_mm;
-    learn::MotionGraph graph = fs::exists(options.motion_model)
-                                   ? learn::MotionGraph::Load(options.motion_model)
-                                   : learn::MotionGraph(g);
-    if (graph.settings().set != options.set)
-      throw InputError(options.motion_model, "header key parameter_set",
-                       "the graph's set is " + graph.settings().set + ", the run's " + options.set);
-    learn::PredictionOptions p;
-    p.learn = options.learn;
-    p.update_delay_s = options.update_delay_s;
-    learned = std::make_unique<learn::SelfTrainedModel>(std::move(graph), capture.fps, p,
-                                                        fs::path(out).filename().string());
-    auto reduced = estimator_options;
-    reduced.particle_scale = 0.25;  // a quarter of the particles and of the variance (6.2)
-    reduced.sigma_scale = 0.5;
-    low = estimate::MakeEstimator(options.strategy, set, capture.fps, reduced);
-    reduced.particle_scale = 1.0 / 6;  // a sixth when nothing moves (6.1.2)
-    reduced.sigma_scale = std::sqrt(1.0 / 6);
-    minimal = estimate::MakeEstimator(options.strategy, set, capture.fps, reduced);
+    learned = std::make_unique<MotionModelRun>(options, set, capture.fps, estimator_options,
+                                               fs::path(out).filename().string());
   }
 
   fs::create_directories(out);
@@ -350,69 +293,17 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
       overlay_failed(e.what());
     }
   }
-  learn::ChangeDetector change(options.change_threshold, options.change_pixels_per_megapixel);
-  std::unique_ptr<learn::ActivityRecognizer> recognizer;
-  std::vector<learn::FrameMatch> matches;
-  // labels_raw.csv grows by one flushed row per frame, as joints.csv and stats.csv do. A run with
-  // --motion-model is never resumed (refused above), so it always starts afresh like theirs on a
-  // fresh run; labels.csv, the smoothed result, is written whole and atomically at the end.
-  std::unique_ptr<std::ofstream> raw_labels;
-  const fs::path raw_labels_path = out / "labels_raw.csv";
-  if (learned && learned->graph().has_labels()) {
-    recognizer = std::make_unique<learn::ActivityRecognizer>(learned->graph());
-    raw_labels = std::make_unique<std::ofstream>(raw_labels_path, std::ios::trunc);
-    *raw_labels << "frame";
-    for (const auto& t : learned->graph().tracks()) *raw_labels << "," << t.name;
-    *raw_labels << "\n";
-    raw_labels->flush();
-    if (!*raw_labels) throw InputError(raw_labels_path.string(), "", "cannot open for writing");
-  }
+  if (learned) learned->Start(out);
   estimate::Estimator* previous = estimator.get();
-  const int resumed = done;
   for (; done < count; ++done) {
     const int frame = frame_at(done);
     const std::vector<image::Mask> masks = foreground.Read(frame);
     evaluator.SetFrame(masks);
-    learn::FrameCase frame_case = learn::FrameCase::kUnknown;
-    estimate::Estimator* step = estimator.get();
-    std::int64_t extra_evaluations = 0;
-    int winner = -1;
-    if (learned) {
-      // Alg. 6.1: no motion, known motion or unknown motion.
-      const bool moved = change.Moved(ChangeImages(masks));
-      learn::Prediction prediction;
-      if (moved || motion.poses.empty()) prediction = learned->Predict();
-      if (!moved && !motion.poses.empty()) {
-        frame_case = learn::FrameCase::kNoMotion;
-        step = minimal.get();
-      } else if (!prediction.poses.empty()) {
-        frame_case = learn::FrameCase::kKnown;
-        step = low.get();
-      }
-      if (step != previous || frame_case == learn::FrameCase::kKnown) {
-        // The estimators share one particle set and the recent estimates.
-        if (frame_case == learn::FrameCase::kKnown) {
-          estimate::ParticleSet p =
-              PredictedParticles(motion.poses.back(), prediction.poses, evaluator);
-          extra_evaluations = p.size();
-          int best = 1;
-          for (int i = 2; i < p.size(); ++i)
-            if (p.weights()[i] > p.weights()[best]) best = i;
-          winner = prediction.vertices[best - 1];
-          step->SetParticles(std::move(p));
-          // The predictions carry the motion: no velocity prediction on top of them.
-          step->SetHistory({motion.poses.back()});
-        } else {
-          step->SetParticles(previous->particles());
-          std::vector<Eigen::VectorXd> recent(
-              motion.poses.end() - std::min<size_t>(2, motion.poses.size()), motion.poses.end());
-          step->SetHistory(recent);
-        }
-        std::vector<double> recent_errors(errors.end() - std::min<size_t>(40, errors.size()),
-                                          errors.end());
-        step->SetErrorHistory(recent_errors);
-      }
-    }
+    // Alg. 6.1: no motion, known motion or unknown motion (the full step).
+    MotionModelRun::Choice choice{.step = estimator.get()};
+    if (learned)
+      choice = learned->Choose(masks, motion.poses, errors, evaluator, estimator.get(), previous);
+    estimate::Estimator* step = choice.step;
     if (reseeding && done > 0) {
       // The reference explained the frame just finished better: restart from its estimate there
       // (every lost frame so far was a search failure, so the better-explained pose is the
@@ -433,7 +324,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
     }
     estimate::FrameResult r = step->Step(evaluator, frame, options.seed);
     previous = step;
-    r.evaluations += extra_evaluations;
+    r.evaluations += choice.extra_evaluations;
     motion.poses.push_back(r.estimate);
     errors.push_back(r.estimate_error);
 
@@ -451,34 +342,8 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
                  .restarts = r.restarts,
                  .estimate_error = r.estimate_error,
                  .retried = r.retried,
-                 .motion_case = learned ? learn::FrameCaseName(frame_case) : ""});
-    if (learned) {
-      learned->Observe(frame, r.estimate, frame_case, winner);
-      switch (frame_case) {
-        case learn::FrameCase::kNoMotion:
-          ++summary.no_motion_frames;
-          break;
-        case learn::FrameCase::kKnown:
-          ++summary.known_frames;
-          break;
-        case learn::FrameCase::kUnknown:
-          ++summary.unknown_frames;
-          break;
-      }
-      if (recognizer) {
-        matches.push_back(recognizer->Match(learned->CurrentSnippet().data()));
-        const std::vector<int> labels = recognizer->Classify(matches.back());
-        *raw_labels << frame;
-        for (size_t t = 0; t < labels.size(); ++t)
-          *raw_labels << ","
-                      << (labels[t] < 0 ? std::string(learn::kUnknownLabel)
-                                        : learned->graph().tracks()[t].classes[labels[t]]);
-        *raw_labels << "\n";
-        raw_labels->flush();
-        if (!*raw_labels)
-          throw InputError(raw_labels_path.string(), "", "write failed (disk full?)");
-      }
-    }
+                 .motion_case = learned ? learn::FrameCaseName(choice.frame_case) : ""});
+    if (learned) learned->Observe(frame, r.estimate, choice, summary);
     estimates.Write({.frame = frame, .error = r.estimate_error, .pose = r.estimate});
     const estimate::ParticleSet& particles = step->particles();
     io::WriteCheckpoint(out / "checkpoint.bin", {.frame = frame,
@@ -503,27 +368,9 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
   summary.frames = count;
   write_motion();
   if (learned) {
-    learned->Flush();
-    const fs::path graph_out = options.motion_model_out.empty()
-                                   ? out / "motion_graph.umg"
-                                   : fs::path(options.motion_model_out);
-    learned->graph().Save(graph_out);
-    summary.motion_model = true;
-    summary.graph_vertices = learned->graph().size();
-    if (recognizer) {
-      // HMM smoothing over the whole run (activity.h).
-      learn::FrameLabels labels;
-      for (const auto& t : learned->graph().tracks()) labels.tracks.push_back(t.name);
-      labels.labels.assign(labels.tracks.size(), {});
-      for (int f = 0; f < static_cast<int>(matches.size()); ++f)
-        labels.frames.push_back(frame_at(resumed + f));
-      for (size_t t = 0; t < labels.tracks.size(); ++t)
-        for (int c : recognizer->Smooth(static_cast<int>(t), matches))
-          labels.labels[t].push_back(c < 0 ? std::string(learn::kUnknownLabel)
-                                           : learned->graph().tracks()[t].classes[c]);
-      learn::WriteFrameLabels(out / "labels.csv", labels);
-      summary.labels = true;
-    }
+    learned->Finish(options.motion_model_out.empty() ? out / "motion_graph.umg"
+                                                     : fs::path(options.motion_model_out),
+                    out, summary);
   }
   const io::Motion forwards = ascending();
   if (backward) {
