@@ -121,6 +121,17 @@ class TexturedBody : public ::testing::Test {
     return {float(c[0]), float(c[1]), float(c[2])};
   }
 
+  // The colours (VoxelImage) and the silhouettes (non-black pixels) of the true pose.
+  void Observe(std::vector<cv::Mat>& voxels, std::vector<image::Mask>& fg) {
+    for (size_t c = 0; c < rig_.size(); ++c) {
+      const cv::Mat img = Image(static_cast<int>(c), state_);
+      voxels.push_back(VoxelImage(img));
+      cv::Mat grey;
+      cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
+      fg.push_back(image::Mask::FromMat(grey > 0));
+    }
+  }
+
   cv::Mat Image(int cam, const body::PoseState& state) {
     const body::SurfaceTemplate& layout = body::SurfaceTemplate::Get();
     sim::Mesh mesh;
@@ -194,13 +205,7 @@ TEST_F(TexturedBody, AppearanceErrorSeesWhereTheFacePoints) {
   Eigen::VectorXd turned = set.FromAngles(turned_angles);
   std::vector<cv::Mat> voxels;
   std::vector<image::Mask> fg;
-  for (size_t c = 0; c < rig_.size(); ++c) {
-    const cv::Mat img = Image(static_cast<int>(c), state_);
-    voxels.push_back(VoxelImage(img));
-    cv::Mat grey;
-    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-    fg.push_back(image::Mask::FromMat(grey > 0));
-  }
+  Observe(voxels, fg);
   SilhouetteError shape(model_, set, rig_, 0.0f);
   shape.SetFrame(fg);
   ColourShapeError both(shape, model_, set, rig_, colours, lut, {});
@@ -228,13 +233,7 @@ TEST_F(TexturedBody, CoarseLevelsScoreTheSilhouetteAlone) {
   const Eigen::VectorXd turned = set.FromAngles(turned_angles);
   std::vector<cv::Mat> voxels;
   std::vector<image::Mask> fg;
-  for (size_t c = 0; c < rig_.size(); ++c) {
-    const cv::Mat img = Image(static_cast<int>(c), state_);
-    voxels.push_back(VoxelImage(img));
-    cv::Mat grey;
-    cv::cvtColor(img, grey, cv::COLOR_BGR2GRAY);
-    fg.push_back(image::Mask::FromMat(grey > 0));
-  }
+  Observe(voxels, fg);
   SilhouetteError shape(model_, set, rig_, 0.0f, /*levels=*/3);
   shape.SetFrame(fg);
   ColourShapeError both(shape, model_, set, rig_, colours, lut, {});
