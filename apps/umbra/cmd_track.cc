@@ -178,14 +178,25 @@ Runner AddTrackCommand(CLI::App& app, GlobalOptions& global) {
             "smoothing); per frame: %s/offline.csv\n",
             summary.backward_frames, summary.frames, summary.reseeded, summary.velocity_violations,
             summary.velocity_violations_merged, summary.out.c_str());
+      // Several people: every count is over all of them, and each has a folder of their own.
+      const bool several = summary.subjects.size() > 1;
+      std::string folders = summary.out.string();
+      if (several) {
+        folders += "/{";
+        for (size_t k = 0; k < summary.subjects.size(); ++k)
+          folders += (k ? "," : "") + summary.subjects[k];
+        folders += "}";
+      }
       if (summary.motion_model)
         std::printf(
-            "motion model: %d frames known, %d without motion, %d unknown; the graph "
-            "has %d vertices%s\n",
-            summary.known_frames, summary.no_motion_frames, summary.unknown_frames,
-            summary.graph_vertices, summary.labels ? "; wrote labels.csv" : "");
+            "motion model: %d %sframes known, %d without motion, %d unknown; %s %d "
+            "vertices%s%s\n",
+            summary.known_frames, several ? "person-" : "", summary.no_motion_frames,
+            summary.unknown_frames, several ? "the graphs have" : "the graph has",
+            summary.graph_vertices, several ? " in all" : "",
+            summary.labels ? "; wrote labels.csv" : "");
       std::printf("wrote %s/{motion.json,joints.csv,motion.bvh,motion.trc,stats.csv}\n",
-                  summary.out.c_str());
+                  folders.c_str());
       if (!summary.contact_sheet.empty())
         std::printf("overlays in %s/overlays/, contact sheet %s\n", summary.out.c_str(),
                     summary.contact_sheet.c_str());
