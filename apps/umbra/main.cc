@@ -15,17 +15,10 @@
 
 namespace {
 
-// The deepest subcommand chosen on the command line (the program itself if none).
-const CLI::App& ChosenCommand(const CLI::App& app) {
-  const CLI::App* sub = &app;
-  while (!sub->get_subcommands().empty()) sub = sub->get_subcommands().front();
-  return *sub;
-}
-
 // CLI11's message of a parse error in umbra's words where CLI11's own are unclear ("1 required
 // TEXT missing", "At Most 1 required but received 2", "The following argument was not
-// expected"); any other message is CLI11's.
-std::string ParseErrorMessage(const CLI::ParseError& e, const CLI::App& app) {
+// expected"); any other message is CLI11's. `chosen` is the deepest subcommand parsed.
+std::string ParseErrorMessage(const CLI::ParseError& e, const CLI::App& chosen) {
   const std::string what = e.what();
   std::smatch m;
   if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr) {
@@ -44,7 +37,7 @@ std::string ParseErrorMessage(const CLI::ParseError& e, const CLI::App& app) {
     return m[1].str() + ": given " + m[2].str() + " times; give it once";
   if (what == "A subcommand is required") {
     std::string names;
-    for (const CLI::App* sub : ChosenCommand(app).get_subcommands({}))
+    for (const CLI::App* sub : chosen.get_subcommands({}))
       names += (names.empty() ? "" : ", ") + sub->get_name();
     return "a subcommand is required (" + names + ")";
   }
@@ -93,12 +86,13 @@ int main(int argc, char** argv) {
     // one line in umbra's words naming the command, exit 2 (README), not CLI11's codes 104-109.
     if (e.get_exit_code() == 0) return app.exit(e);
     std::string command = "umbra";
-    for (const CLI::App* sub = &app; !sub->get_subcommands().empty();) {
-      sub = sub->get_subcommands().front();
-      command += " " + sub->get_name();
+    const CLI::App* chosen = &app;
+    while (!chosen->get_subcommands().empty()) {
+      chosen = chosen->get_subcommands().front();
+      command += " " + chosen->get_name();
     }
     std::fprintf(stderr, "%s: error: %s\nRun '%s --help' for its arguments and options.\n",
-                 command.c_str(), ParseErrorMessage(e, app).c_str(), command.c_str());
+                 command.c_str(), ParseErrorMessage(e, *chosen).c_str(), command.c_str());
     return 2;
   }
   spdlog::set_level(global.quiet ? spdlog::level::warn : spdlog::level::info);

@@ -328,10 +328,8 @@ cv::FileStorage OpenRead(const fs::path& path) {
   constexpr int kMaxNesting = 32;
   if (const int depth = NestingDepth(text); depth > kMaxNesting)
     throw InputError(path.string(), "",
-                     "nests " + std::to_string(depth) +
-                         " levels deep; a calibration file nests a "
-                         "few (at most " +
-                         std::to_string(kMaxNesting) + ")");
+                     "nests " + std::to_string(depth) + " levels deep; a calibration file nests " +
+                         "a few (at most " + std::to_string(kMaxNesting) + ")");
   // OpenCV picks the format from the first characters: '<' XML, '{' JSON, anything else YAML.
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] != '<' && text[first] != '{')

@@ -379,10 +379,10 @@ SamplerConfig ReadSampler(Reader& r, const toml::table& root,
     // file beside the strategy or, when there is none of that name, a shipped one: a strategy
     // copied out of data/schedules still finds the partitions it names.
     const std::string given = pfile != nullptr ? r.String(*pfile, "partitions") : "builtin";
-    const bool named_builtin = given == "builtin" || given.rfind("builtin:", 0) == 0;
-    const std::string name = given == "builtin"                ? std::string("partitions.toml")
-                             : given.rfind("builtin:", 0) == 0 ? given.substr(8)
-                                                               : given;
+    const bool named_builtin = given == "builtin" || given.starts_with("builtin:");
+    const std::string name = given == "builtin" ? std::string("partitions.toml")
+                             : named_builtin    ? given.substr(8)
+                                                : given;
     std::error_code ec;
     const bool beside =
         !named_builtin && !base_dir.empty() &&

@@ -50,8 +50,7 @@ std::vector<double> RecentErrors(const std::vector<double>& errors) {
 
 MotionModelRun::MotionModelRun(const TrackOptions& options, const body::ParameterSet& set,
                                double fps, const estimate::EstimatorOptions& estimator_options,
-                               const std::string& track_name)
-    : change_(options.change_threshold, options.change_pixels_per_megapixel) {
+                               const std::string& track_name) {
   learn::GraphSettings g;
   g.set = options.set;
   g.eps_sn_mm = options.new_graph_eps_sn_mm;
@@ -89,16 +88,18 @@ void MotionModelRun::Start(const fs::path& folder) {
   if (!*raw_labels_) throw InputError(raw_labels_path_.string(), "", "cannot open for writing");
 }
 
-MotionModelRun::Choice MotionModelRun::Choose(const std::vector<image::Mask>& masks,
-                                              const std::vector<Eigen::VectorXd>& poses,
+bool ForegroundMoved(learn::ChangeDetector& change, const std::vector<image::Mask>& masks) {
+  std::vector<cv::Mat> images;
+  for (const auto& m : masks) images.push_back(m.ToMat());
+  return change.Moved(images);
+}
+
+MotionModelRun::Choice MotionModelRun::Choose(bool moved, const std::vector<Eigen::VectorXd>& poses,
                                               const std::vector<double>& errors,
                                               const Evaluator& evaluator, estimate::Estimator* full,
                                               estimate::Estimator* previous) {
   Choice c;
   c.step = full;
-  std::vector<cv::Mat> images;
-  for (const auto& m : masks) images.push_back(m.ToMat());
-  const bool moved = change_.Moved(images);
   learn::Prediction prediction;
   if (moved || poses.empty()) prediction = learned_->Predict();
   if (!moved && !poses.empty()) {

@@ -23,6 +23,10 @@
 
 namespace umbra::track {
 
+// Whether the frame's foreground `masks` changed since the last frame `change` saw (Alg. 6.1's
+// no-motion test, on the whole scene).
+bool ForegroundMoved(learn::ChangeDetector& change, const std::vector<image::Mask>& masks);
+
 class MotionModelRun {
  public:
   // Loads the graph of `options.motion_model`, or starts an empty one (eps_sn
@@ -41,11 +45,11 @@ class MotionModelRun {
     std::int64_t extra_evaluations = 0;  // of the predicted particles (Alg. 6.1 lines 12-15)
     int winner = -1;                     // the graph vertex whose prediction scored best
   };
-  // Alg. 6.1 for one frame: no motion in `masks` since the last frame (the minimal step),
+  // Alg. 6.1 for one frame: no motion since the last frame (`moved` false: the minimal step),
   // motion the graph predicts (the low step, from the predicted particles) or unknown motion
   // (`full`). A step taking over from `previous` gets its particles and the recent estimates
   // and errors (`poses`, `errors`: the run's so far).
-  Choice Choose(const std::vector<image::Mask>& masks, const std::vector<Eigen::VectorXd>& poses,
+  Choice Choose(bool moved, const std::vector<Eigen::VectorXd>& poses,
                 const std::vector<double>& errors, const Evaluator& evaluator,
                 estimate::Estimator* full, estimate::Estimator* previous);
 
@@ -62,7 +66,6 @@ class MotionModelRun {
  private:
   std::unique_ptr<learn::SelfTrainedModel> learned_;
   std::unique_ptr<estimate::Estimator> low_, minimal_;
-  learn::ChangeDetector change_;
   std::unique_ptr<learn::ActivityRecognizer> recognizer_;
   std::unique_ptr<std::ofstream> raw_labels_;
   std::filesystem::path raw_labels_path_;

@@ -369,12 +369,16 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
     for (const auto& p : people) p->pose = p->motion.poses.back();
   }
 
+  const bool motion_models = !options.motion_model.empty();
+  learn::ChangeDetector change(options.change_threshold, options.change_pixels_per_megapixel);
   for (int frame = start + done; frame < start + count; ++frame) {
     const FrameImages images_of_frame = read_frame(frame);
     const std::vector<image::Mask>& masks = images_of_frame.masks;
     const std::vector<cv::Mat>& bgr = images_of_frame.bgr;
     const std::vector<cv::Mat>& voxels = images_of_frame.voxels;
     if (refines_colours(frame)) learn(masks, voxels);
+    // Alg. 6.1's no-motion test, once per frame for everyone: on the whole scene's foreground.
+    const bool moved = motion_models && ForegroundMoved(change, masks);
 
     // I_H of anyone (5.2.1 with several people: the others are human-looking foreground that
     // the occlusion step below handles) and the layers of Eq. 5.5-5.9, once per camera.
@@ -448,7 +452,7 @@ TrackSummary TrackScene(const io::Capture& capture, const fs::path& out,
       // Alg. 6.1 with a motion model: no motion, known motion or unknown motion (the full step).
       MotionModelRun::Choice choice{.step = p.estimator.get()};
       if (p.learned)
-        choice = p.learned->Choose(masks, p.motion.poses, p.errors, *evaluator, p.estimator.get(),
+        choice = p.learned->Choose(moved, p.motion.poses, p.errors, *evaluator, p.estimator.get(),
                                    p.previous);
       estimate::FrameResult r = choice.step->Step(*evaluator, frame, p.seed);
       p.previous = choice.step;

@@ -293,6 +293,7 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
       overlay_failed(e.what());
     }
   }
+  learn::ChangeDetector change(options.change_threshold, options.change_pixels_per_megapixel);
   if (learned) learned->Start(out);
   estimate::Estimator* previous = estimator.get();
   for (; done < count; ++done) {
@@ -302,7 +303,8 @@ TrackSummary TrackPass(const io::Capture& capture, const fs::path& out, const Tr
     // Alg. 6.1: no motion, known motion or unknown motion (the full step).
     MotionModelRun::Choice choice{.step = estimator.get()};
     if (learned)
-      choice = learned->Choose(masks, motion.poses, errors, evaluator, estimator.get(), previous);
+      choice = learned->Choose(ForegroundMoved(change, masks), motion.poses, errors, evaluator,
+                               estimator.get(), previous);
     estimate::Estimator* step = choice.step;
     if (reseeding && done > 0) {
       // The reference explained the frame just finished better: restart from its estimate there
